@@ -1,0 +1,146 @@
+"""Read a root .gt file with everything it extends or imports, and its member data files."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from compiler import ast
+from compiler.diagnostics import Diagnostic
+from compiler.syntax import parse_text
+
+
+@dataclass
+class Unit:
+    """One parsed file and how it was reached (`root`, `extends` or `import`)."""
+
+    source: ast.SourceFile
+    role: str
+
+
+@dataclass
+class Program:
+    """The root file and all files it reaches, in dependency order (bases first)."""
+
+    root: str
+    units: list[Unit] = field(default_factory=list)
+    texts: dict[str, str] = field(default_factory=dict)
+    data_members: dict[tuple[str, str, str], tuple[str, ...]] = field(default_factory=dict)
+    diagnostics: list[Diagnostic] = field(default_factory=list)
+    unusable: bool = False
+
+
+def read_source(path: Path) -> tuple[str | None, str]:
+    """Text of a source file, or None and the reason it cannot be used."""
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        return None, "file not found"
+    except IsADirectoryError:
+        return None, "is a directory, not a .gt file"
+    except OSError as err:
+        return None, f"cannot be read ({err.strerror})"
+    if b"\x00" in raw:
+        return None, "is a binary file, not .gt text"
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as err:
+        return None, f"is not UTF-8 text (invalid byte at offset {err.start})"
+    return text.removeprefix("\ufeff"), ""
+
+
+def display_path(path: Path) -> str:
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
+def load_program(root: Path | str) -> Program:
+    root_path = Path(root)
+    program = Program(root=display_path(root_path))
+    text, why = read_source(root_path)
+    if text is None:
+        program.unusable = True
+        program.diagnostics.append(Diagnostic("E801", why, ast.Span(program.root, 0, 0)))
+        return program
+    _load(root_path, text, "root", program, stack=[])
+    return program
+
+
+def _load(path: Path, text: str, role: str, program: Program, stack: list[Path]) -> None:
+    shown = display_path(path)
+    program.texts[shown] = text
+    source, diags = parse_text(text, shown)
+    program.diagnostics += diags
+    if source is None:
+        return
+    stack = stack + [path.resolve()]
+    for decl in source.declarations:
+        if isinstance(decl, ast.IncludeDecl):
+            _include(path, decl, program, stack)
+        elif isinstance(decl, ast.MetaclassDecl) and decl.mode == "data":
+            _data_members(path, decl, program)
+    program.units.append(Unit(source, role))
+
+
+def _include(path: Path, decl: ast.IncludeDecl, program: Program, stack: list[Path]) -> None:
+    target = (path.parent / decl.path).resolve()
+    if target in stack:
+        chain = " -> ".join(display_path(p) for p in stack[stack.index(target):] + [target])
+        program.diagnostics.append(Diagnostic(
+            "E502", f"'{decl.kind}' cycle: {chain}", decl.span,
+            expected="an acyclic chain of extends/import", found=chain,
+            suggestion="remove one of the includes in the cycle"))
+        return
+    if any(u.source.path == display_path(target) for u in program.units):
+        return  # already loaded through another include
+    text, why = read_source(target)
+    if text is None:
+        siblings = sorted(p.name for p in path.parent.glob("*.gt"))
+        from compiler.diagnostics import did_you_mean
+        program.diagnostics.append(Diagnostic(
+            "E501", f"cannot {decl.kind} \"{decl.path}\": {why}", decl.span,
+            expected="a readable UTF-8 .gt file, relative to this file", found=str(target),
+            suggestion=did_you_mean(Path(decl.path).name, siblings)))
+        return
+    _load(target, text, decl.kind, program, stack)
+
+
+def _data_members(path: Path, decl: ast.MetaclassDecl, program: Program) -> None:
+    file = (path.parent / decl.data_file).resolve()
+    key = (display_path(path), decl.name, decl.data_file)
+    try:
+        raw = file.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        program.diagnostics.append(Diagnostic(
+            "E503", f"member data file \"{decl.data_file}\" cannot be read", decl.span,
+            expected="a JSON or text file relative to this .gt file", found=f"{file}: {err}"))
+        return
+    if file.suffix == ".json":
+        try:
+            data = json.loads(raw)
+        except json.JSONDecodeError as err:
+            program.diagnostics.append(Diagnostic(
+                "E504", f"\"{decl.data_file}\" is not valid JSON: {err.msg} at line {err.lineno}", decl.span))
+            return
+        if decl.data_key:
+            if not isinstance(data, dict) or decl.data_key not in data:
+                keys = sorted(data) if isinstance(data, dict) else []
+                from compiler.diagnostics import did_you_mean
+                program.diagnostics.append(Diagnostic(
+                    "E503", f"key \"{decl.data_key}\" not found in \"{decl.data_file}\"", decl.span,
+                    expected="one of: " + ", ".join(keys[:12]), found=decl.data_key,
+                    suggestion=did_you_mean(decl.data_key, keys)))
+                return
+            data = data[decl.data_key]
+        if not isinstance(data, list) or not all(isinstance(x, str) and x.isidentifier() for x in data):
+            program.diagnostics.append(Diagnostic(
+                "E504", f"members in \"{decl.data_file}\" must be a JSON list of names", decl.span,
+                expected="a list of identifiers", found=type(data).__name__))
+            return
+        members = tuple(data)
+    else:
+        members = tuple(line.strip() for line in raw.splitlines() if line.strip() and not line.startswith("#"))
+    program.data_members[key] = members

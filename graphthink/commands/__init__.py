@@ -1,0 +1,1 @@
+"""One module per `graphthink` subcommand; each defines `register(subparsers)` setting `run`."""
