@@ -14,7 +14,8 @@ from compiler.diagnostics import Diagnostic, render_json, render_text
 EXIT_OK, EXIT_DIAGNOSTICS, EXIT_UNUSABLE = 0, 1, 2
 
 
-def _report(diags: list[Diagnostic], texts: dict[str, str], fmt: str, stream=sys.stderr) -> None:
+def _report(diags: list[Diagnostic], texts: dict[str, str], fmt: str) -> None:
+    stream = sys.stderr
     if fmt == "json":
         print(render_json(diags), file=sys.stdout)
         return
@@ -57,8 +58,14 @@ def _compile_or_report(path: str, fmt: str = "text"):
 
 
 def cmd_compile(args: argparse.Namespace) -> int:
-    from compiler.build import build
+    from compiler.build import build, is_up_to_date
 
+    if not args.force and is_up_to_date(Path(args.output), args.file):
+        if args.format == "json":
+            print(json.dumps({"output": str(args.output), "rebuilt": False}))
+        else:
+            print(f"up to date: {args.file} -> {args.output}/ (sources unchanged; --force rebuilds)")
+        return EXIT_OK
     domain, code = _compile_or_report(args.file, args.format)
     if domain is None:
         return code

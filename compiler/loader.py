@@ -27,6 +27,7 @@ class Program:
     units: list[Unit] = field(default_factory=list)
     texts: dict[str, str] = field(default_factory=dict)
     data_members: dict[tuple[str, str, str], tuple[str, ...]] = field(default_factory=dict)
+    data_texts: dict[str, str] = field(default_factory=dict)
     diagnostics: list[Diagnostic] = field(default_factory=list)
     unusable: bool = False
 
@@ -118,6 +119,7 @@ def _data_members(path: Path, decl: ast.MetaclassDecl, program: Program) -> None
             "E503", f"member data file \"{decl.data_file}\" cannot be read", decl.span,
             expected="a JSON or text file relative to this .gt file", found=f"{file}: {err}"))
         return
+    program.data_texts[display_path(file)] = raw
     if file.suffix == ".json":
         try:
             data = json.loads(raw)

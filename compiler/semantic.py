@@ -384,7 +384,7 @@ class Analyzer:
                 critical=tuple(ir.CriticalStep(subtask=c.name, args=tuple(term(a, names) for a in c.args))
                                for c in task.critical)))
         sources = tuple(ir.SourceRef(path=path, sha256=hashlib.sha256(text.encode()).hexdigest())
-                        for path, text in self.program.texts.items())
+                        for path, text in {**self.program.texts, **self.program.data_texts}.items())
         return ir.Domain(
             compiler_version=COMPILER_VERSION, name=sc.domain.name if sc.domain else "unnamed",
             description=sc.description, sources=sources,

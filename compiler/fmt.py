@@ -1,0 +1,272 @@
+"""`gtc fmt`: canonical layout of .gt files from their syntax tree, keeping every comment.
+
+The formatter re-emits every token of the parse tree in order (strings verbatim), so the formatted
+file has the same syntax tree and compiles to the same IR; only whitespace and line breaks change.
+Layout: one declaration per line, block bodies indented by two spaces, `pre`/`post` aligned, blank
+lines kept (collapsed to one) and forced around blocks, lists wrapped at 120 columns after `,` `;` `|`.
+Comments: a full-line comment stays in front of the line it preceded; a same-line comment stays at the
+end of its line (several same-line comments of one wrapped item move in front of it).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+from lark import Lark, Token, Tree
+from lark.exceptions import UnexpectedInput
+
+from compiler.diagnostics import render_text
+from compiler.loader import display_path, read_source
+from compiler.syntax import _COMMENT_OR_STRING, grammar_path, parse_text
+
+WIDTH = 120
+INDENT = "  "
+BLOCKS = {"subtask_decl", "target_decl", "translate_decl", "task_decl"}
+ANCHORS = {"=", "+=", "=>", "pre", "post", "init", "say", "goal", "critical", "exclusive"}
+SEPARATORS = {",", ";", "|"}
+NO_SPACE_BEFORE = {",", ")", ";", ":", "("}
+
+
+class FormatError(Exception):
+    """The text does not parse; carries the rendered diagnostics."""
+
+
+@lru_cache(maxsize=1)
+def _parser() -> Lark:
+    return Lark(grammar_path().read_text(encoding="utf-8"), parser="lalr", propagate_positions=True,
+                maybe_placeholders=True, keep_all_tokens=True)
+
+
+def _tokens(node: Tree | Token | None) -> Iterator[Token]:
+    if node is None:
+        return
+    if isinstance(node, Token):
+        yield node
+        return
+    for child in node.children:
+        yield from _tokens(child)
+
+
+@dataclass
+class _Unit:
+    """One output line group: its tokens, indentation depth and where it came from."""
+
+    tokens: list[Token]
+    depth: int
+    closes_block: bool = False
+    force_blank_before: bool = False
+
+    @property
+    def start(self) -> tuple[int, int]:
+        return self.tokens[0].line, self.tokens[0].column
+
+    @property
+    def end_line(self) -> int:
+        last = self.tokens[-1]
+        return last.end_line or last.line
+
+
+@dataclass(frozen=True)
+class _Comment:
+    text: str
+    line: int
+    column: int
+    full_line: bool
+
+
+def _units(tree: Tree) -> list[_Unit]:
+    units: list[_Unit] = []
+    for item in tree.children:
+        toks = list(_tokens(item))
+        if item.data not in BLOCKS:
+            units.append(_Unit(toks, 0))
+            continue
+        brace = next(i for i, c in enumerate(item.children) if isinstance(c, Token) and c.type == "LBRACE")
+        header = [t for c in item.children[:brace + 1] for t in _tokens(c)]
+        units.append(_Unit(header, 0, force_blank_before=True))
+        for child in item.children[brace + 1:-1]:
+            units.append(_Unit(list(_tokens(child)), 1))
+        units.append(_Unit([item.children[-1]], 0, closes_block=True))
+    return units
+
+
+def _comments(text: str) -> list[_Comment]:
+    lines = text.splitlines()
+    out = []
+    for m in _COMMENT_OR_STRING.finditer(text):
+        if m.group().startswith('"'):
+            continue
+        line = text.count("\n", 0, m.start()) + 1
+        column = m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
+        full = not lines[line - 1][:column - 1].strip()
+        out.append(_Comment(m.group().rstrip(), line, column, full))
+    return out
+
+
+def _join(tokens: Sequence[Token]) -> str:
+    out: list[str] = []
+    prev = ""
+    for i, tok in enumerate(tokens):
+        value = str(tok)
+        if i and value not in NO_SPACE_BEFORE and prev != "(":
+            out.append("  " if prev == "pre" and i == 1 else " ")
+        out.append(value)
+        prev = value
+    return "".join(out)
+
+
+def _layout(unit: _Unit) -> list[str]:
+    """The unit's code lines: flat if it fits, else its top-level list wrapped greedily."""
+    indent = INDENT * unit.depth
+    flat = indent + _join(unit.tokens)
+    if len(flat) <= WIDTH:
+        return [flat]
+    depth, cuts, anchor = 0, [], None
+    for i, tok in enumerate(unit.tokens):
+        value = str(tok)
+        if value == "(":
+            depth += 1
+        elif value == ")":
+            depth -= 1
+        elif depth == 0 and value in SEPARATORS:
+            cuts.append(i + 1)
+        elif depth == 0 and value in ANCHORS and not cuts:
+            anchor = i + 1
+    if not cuts or anchor is None:
+        return [flat]
+    pieces, start = [], 0
+    for cut in [anchor, *cuts, len(unit.tokens)]:
+        if cut > start:
+            pieces.append(unit.tokens[start:cut])
+        start = cut
+    head = indent + _join(pieces[0])
+    align = len(head) + 1 if len(head) + 1 <= 60 else len(indent) + 4
+    lines = [head + " " + _join(pieces[1])]
+    for piece in pieces[2:]:
+        text = _join(piece)
+        if len(lines[-1]) + 1 + len(text) <= WIDTH:
+            lines[-1] += " " + text
+        else:
+            lines.append(" " * align + text)
+    return lines
+
+
+def format_text(text: str, path: str = "<text>") -> str:
+    """The canonical form of `text`; raises FormatError with rendered diagnostics if it does not parse."""
+    _, diags = parse_text(text, path)
+    syntax = [d for d in diags if d.code in ("E001", "E002", "E003")]
+    if syntax:
+        raise FormatError("\n".join(render_text(d, {path: text}) for d in syntax))
+    try:
+        tree = _parser().parse(text)
+    except UnexpectedInput as err:  # parse_text accepted it, so this cannot happen; keep the promise anyway
+        raise FormatError(f"{path}:{err.line}:{err.column}: error[E001]: cannot parse") from None
+    units = _units(tree)
+    comments = _comments(text)
+    leading: dict[int, list[_Comment]] = {i: [] for i in range(len(units) + 1)}
+    trailing: dict[int, list[_Comment]] = {i: [] for i in range(len(units))}
+    for c in comments:
+        owner = None
+        if not c.full_line:
+            owner = max((i for i, u in enumerate(units) if u.start < (c.line, c.column) and u.end_line >= c.line),
+                        default=None)
+        if owner is not None:
+            trailing[owner].append(c)
+        else:
+            nxt = next((i for i, u in enumerate(units) if u.start > (c.line, c.column)), len(units))
+            leading[nxt].append(c)
+
+    out: list[str] = []
+    last_line = 0  # source line of the previous emitted element
+
+    def emit(lines: list[str], src_first: int, src_last: int, blank_ok: bool, force: bool) -> None:
+        nonlocal last_line
+        if out and blank_ok and (force or src_first > last_line + 1 and _blank_between(text, last_line, src_first)):
+            out.append("")
+        out.extend(lines)
+        last_line = src_last
+
+    prev_closed = False
+    for i, unit in enumerate(units + [None]):
+        depth = unit.depth if unit else 0
+        inner = unit is not None and unit.closes_block
+        comment_indent = INDENT * (depth + 1 if inner else depth)
+        block_start = unit is not None and unit.force_blank_before
+        for j, c in enumerate(leading[i]):
+            force = j == 0 and (block_start or prev_closed) and (unit is None or unit.depth == 0) and not inner
+            emit([comment_indent + c.text], c.line, c.line, blank_ok=not (inner and False), force=force)
+            prev_closed = False
+        if unit is None:
+            break
+        lines = _layout(unit)
+        trail = trailing[i]
+        if len(trail) == 1:
+            lines[-1] += "  " + trail[0].text
+        elif trail:
+            lines = [INDENT * depth + c.text for c in trail] + lines
+        after_open = bool(out) and out[-1].endswith("{") and not leading[i]
+        force = (block_start or (prev_closed and depth == 0)) and not leading[i]
+        emit(lines, unit.start[0], max(unit.end_line, *(c.line for c in trail)) if trail else unit.end_line,
+             blank_ok=not after_open and not (inner and not leading[i]), force=force)
+        prev_closed = unit.closes_block
+    while out and out[-1] == "":
+        out.pop()
+    return "\n".join(out) + "\n" if out else ""
+
+
+def _blank_between(text: str, after_line: int, before_line: int) -> bool:
+    """Is there an empty line strictly between two source lines?"""
+    lines = text.splitlines()
+    return any(not lines[k - 1].strip() for k in range(after_line + 1, before_line) if 0 < k <= len(lines))
+
+
+def _expand(paths: Sequence[str]) -> list[Path]:
+    out: list[Path] = []
+    for p in map(Path, paths):
+        out += sorted(p.rglob("*.gt")) if p.is_dir() else [p]
+    return out
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+        os.chmod(tmp, path.stat().st_mode & 0o7777)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def format_paths(files: Sequence[str], check: bool = False) -> int:
+    """Format files (directories: every .gt below) in place, or with `check` only report; -> exit code."""
+    code = 0
+    for path in _expand(files):
+        shown = display_path(path)
+        text, why = read_source(path)
+        if text is None:
+            print(f"{shown}: error[E801]: {why}", file=sys.stderr)
+            code = max(code, 2)
+            continue
+        try:
+            new = format_text(text, shown)
+        except FormatError as err:
+            print(err, file=sys.stderr)
+            code = max(code, 1)
+            continue
+        if new == text:
+            continue
+        if check:
+            print(f"would reformat {shown}", file=sys.stderr)
+            code = max(code, 1)
+        else:
+            _write_atomic(path, new)
+            print(f"formatted {shown}", file=sys.stderr)
+    return code
