@@ -168,40 +168,33 @@ def format_text(text: str, path: str = "<text>") -> str:
     except UnexpectedInput as err:  # parse_text accepted it, so this cannot happen; keep the promise anyway
         raise FormatError(f"{path}:{err.line}:{err.column}: error[E001]: cannot parse") from None
     units = _units(tree)
-    comments = _comments(text)
     leading: dict[int, list[_Comment]] = {i: [] for i in range(len(units) + 1)}
     trailing: dict[int, list[_Comment]] = {i: [] for i in range(len(units))}
-    for c in comments:
-        owner = None
-        if not c.full_line:
-            owner = max((i for i, u in enumerate(units) if u.start < (c.line, c.column) and u.end_line >= c.line),
-                        default=None)
-        if owner is not None:
-            trailing[owner].append(c)
+    for c in _comments(text):
+        if c.full_line:
+            leading[next((i for i, u in enumerate(units) if u.end_line >= c.line), len(units))].append(c)
         else:
-            nxt = next((i for i, u in enumerate(units) if u.start > (c.line, c.column)), len(units))
-            leading[nxt].append(c)
+            trailing[max(i for i, u in enumerate(units) if u.start < (c.line, c.column))].append(c)
 
     out: list[str] = []
-    last_line = 0  # source line of the previous emitted element
+    last_line = 0  # last source line of the previously emitted element
+    after_block = False  # the previous top-level element closed a block
 
-    def emit(lines: list[str], src_first: int, src_last: int, blank_ok: bool, force: bool) -> None:
+    def emit(lines: list[str], first: int, last: int, forced: bool, allowed: bool = True) -> None:
         nonlocal last_line
-        if out and blank_ok and (force or src_first > last_line + 1 and _blank_between(text, last_line, src_first)):
+        body_start = bool(out) and out[-1].endswith("{")
+        if out and allowed and not body_start and (forced or _blank_between(text, last_line, first)):
             out.append("")
         out.extend(lines)
-        last_line = src_last
+        last_line = last
 
-    prev_closed = False
-    for i, unit in enumerate(units + [None]):
-        depth = unit.depth if unit else 0
-        inner = unit is not None and unit.closes_block
-        comment_indent = INDENT * (depth + 1 if inner else depth)
-        block_start = unit is not None and unit.force_blank_before
+    for i in range(len(units) + 1):
+        unit = units[i] if i < len(units) else None
+        top = unit is None or (unit.depth == 0 and not unit.closes_block)
+        group_forced = top and (after_block or (unit is not None and unit.force_blank_before))
+        indent = INDENT * (1 if unit is not None and (unit.depth or unit.closes_block) else 0)
         for j, c in enumerate(leading[i]):
-            force = j == 0 and (block_start or prev_closed) and (unit is None or unit.depth == 0) and not inner
-            emit([comment_indent + c.text], c.line, c.line, blank_ok=not (inner and False), force=force)
-            prev_closed = False
+            emit([indent + c.text], c.line, c.line, forced=group_forced and j == 0)
         if unit is None:
             break
         lines = _layout(unit)
@@ -209,14 +202,10 @@ def format_text(text: str, path: str = "<text>") -> str:
         if len(trail) == 1:
             lines[-1] += "  " + trail[0].text
         elif trail:
-            lines = [INDENT * depth + c.text for c in trail] + lines
-        after_open = bool(out) and out[-1].endswith("{") and not leading[i]
-        force = (block_start or (prev_closed and depth == 0)) and not leading[i]
-        emit(lines, unit.start[0], max(unit.end_line, *(c.line for c in trail)) if trail else unit.end_line,
-             blank_ok=not after_open and not (inner and not leading[i]), force=force)
-        prev_closed = unit.closes_block
-    while out and out[-1] == "":
-        out.pop()
+            lines = [INDENT * unit.depth + c.text for c in trail] + lines
+        last = max([unit.end_line] + [c.line for c in trail])
+        emit(lines, unit.start[0], last, forced=group_forced and not leading[i], allowed=not unit.closes_block)
+        after_block = unit.closes_block
     return "\n".join(out) + "\n" if out else ""
 
 

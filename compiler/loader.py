@@ -47,7 +47,9 @@ def read_source(path: Path) -> tuple[str | None, str]:
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as err:
-        return None, f"is not UTF-8 text (invalid byte at offset {err.start})"
+        line = raw.count(b"\n", 0, err.start) + 1
+        column = err.start - (raw.rfind(b"\n", 0, err.start) + 1) + 1
+        return None, f"is not UTF-8 text (invalid byte 0x{raw[err.start]:02x} at line {line}, column {column})"
     return text.removeprefix("\ufeff"), ""
 
 
@@ -117,7 +119,8 @@ def _data_members(path: Path, decl: ast.MetaclassDecl, program: Program) -> None
     except (OSError, UnicodeDecodeError) as err:
         program.diagnostics.append(Diagnostic(
             "E503", f"member data file \"{decl.data_file}\" cannot be read", decl.span,
-            expected="a JSON or text file relative to this .gt file", found=f"{file}: {err}"))
+            expected="a JSON or text file relative to this .gt file",
+            found=f"{display_path(file)}: {getattr(err, 'strerror', None) or err}"))
         return
     program.data_texts[display_path(file)] = raw
     if file.suffix == ".json":
@@ -138,9 +141,11 @@ def _data_members(path: Path, decl: ast.MetaclassDecl, program: Program) -> None
                 return
             data = data[decl.data_key]
         if not isinstance(data, list) or not all(isinstance(x, str) and x.isidentifier() for x in data):
+            bad = next((x for x in data if not (isinstance(x, str) and x.isidentifier())), None) \
+                if isinstance(data, list) else None
             program.diagnostics.append(Diagnostic(
                 "E504", f"members in \"{decl.data_file}\" must be a JSON list of names", decl.span,
-                expected="a list of identifiers", found=type(data).__name__))
+                expected="a list of identifiers", found=repr(bad) if isinstance(data, list) else type(data).__name__))
             return
         members = tuple(data)
     else:

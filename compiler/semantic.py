@@ -33,6 +33,7 @@ class Scope:
     translations: dict[str, dict[str, ast.Translation]] = field(default_factory=dict)
     translate_spans: list[tuple[str, ast.Span]] = field(default_factory=list)
     tasks: dict[str, ast.TaskDecl] = field(default_factory=dict)
+    unloaded: set[str] = field(default_factory=set)  # meta-classes whose data file failed (already reported)
 
 
 class Analyzer:
@@ -89,7 +90,9 @@ class Analyzer:
                 return
             if decl.mode == "data":
                 members = self.program.data_members.get((decl.span.file, decl.name, decl.data_file))
-                if members is None:
+                if members is None:  # the loader reported why; declare it so uses do not cascade
+                    sc.metaclasses[decl.name], sc.metaclass_decl[decl.name] = [], decl
+                    sc.unloaded.add(decl.name)
                     return
             else:
                 members = decl.members
@@ -156,7 +159,8 @@ class Analyzer:
                     self.error("E101", f"undefined meta-class '{cls}'", sp,
                                expected="one of: " + ", ".join(sorted(self.scope.metaclasses)), found=cls,
                                suggestion=did_you_mean(cls, self.scope.metaclasses))
-            if prm.default is not None and all(c in self.scope.metaclasses for c in prm.classes):
+            known = all(c in self.scope.metaclasses and c not in self.scope.unloaded for c in prm.classes)
+            if prm.default is not None and known:
                 members = {m for c in prm.classes for m in self.scope.metaclasses[c]}
                 if prm.default not in members:
                     self.error("E203", f"default '{prm.default}' of '{prm.name}' is not a member of "
@@ -190,7 +194,7 @@ class Analyzer:
             return
         if term.name in params or term.suffix:
             return
-        if term.name not in self.all_members():
+        if term.name not in self.all_members() and not self.scope.unloaded:
             self.error("E104", f"'{term.name}' is neither a parameter nor a meta-class member in {where}", term.span,
                        expected="a parameter (" + ", ".join(params) + ") or a member of a meta-class" if params
                        else "a member of a meta-class", found=term.name,
@@ -219,7 +223,7 @@ class Analyzer:
                     self.error(code, f"contradictory {what} of '{sub.name}': "
                                f"{'' if other.positive else 'not '}{lit.predicate} and its negation", lit.span,
                                expected=f"{what} that can hold together",
-                               found=f"{key[0]}({', '.join(key[1])}) both asserted and denied")
+                               found=f"{ast_text(lit)} both asserted and denied")
                 seen[key] = lit
 
     def check_subtasks(self) -> None:
@@ -323,7 +327,7 @@ class Analyzer:
 
     def check_class_match(self, term: ast.Term, sp: ast.Param, params: dict[str, ast.Param], call: ast.Call) -> None:
         sc = self.scope
-        if term.is_wildcard or not all(c in sc.metaclasses for c in sp.classes):
+        if term.is_wildcard or sc.unloaded or not all(c in sc.metaclasses for c in sp.classes):
             return
         want = {m for c in sp.classes for m in sc.metaclasses[c]}
         if term.name in params:
@@ -438,6 +442,11 @@ class Analyzer:
                 if s.name not in domain.translations[target]:
                     self.warn("W703", f"subtask '{s.name}' has no translation for target '{target}'",
                               sc.subtasks[s.name].span)
+
+
+def ast_text(lit: ast.Literal) -> str:
+    """`pred(a, b)` or `pred` (no polarity), as written."""
+    return lit.predicate + (f"({', '.join(t.text() for t in lit.args)})" if lit.has_parens else "")
 
 
 def node_label(i: int) -> str:

@@ -68,8 +68,9 @@ def _describe_expected(names: set[str]) -> str:
 
 
 def _end_position(text: str) -> tuple[int, int]:
-    """Line and column just after the last non-blank character."""
-    last = text.rstrip().splitlines() or [""]
+    """Line and column just after the last non-blank character outside comments."""
+    code = _COMMENT_OR_STRING.sub(lambda m: m.group() if m.group().startswith('"') else "", text)
+    last = code.rstrip().splitlines() or [""]
     return max(len(last), 1), len(last[-1]) + 1
 
 
@@ -100,6 +101,11 @@ def _syntax_diagnostic(err: UnexpectedInput, path: str, text: str, chunk_end: in
     if tok.type == "$END":
         line, col = eof_line, eof_col
         suggestion = "a declaration is incomplete; check for a missing '}' or ')'"
+        if chunk_end is not None and text[chunk_end:].strip():
+            nxt = text[chunk_end:].lstrip()
+            found = f"the next declaration ('{nxt.split(None, 1)[0]}', line {text.count(chr(10), 0, chunk_end) + 1})"
+            return Diagnostic("E001", "unexpected end of declaration", ast.Span(path, line, col),
+                              expected=expected, found=found, suggestion=suggestion)
     elif tok.type == "NAME" and tok.value.lower() in RESERVED and tok.value not in RESERVED:
         suggestion = f"keywords are lower case: '{tok.value.lower()}'"
     elif str(tok.value) in RESERVED and "NAME" in err.expected:
@@ -175,7 +181,7 @@ def parse_text(text: str, path: str) -> tuple[ast.SourceFile | None, list[Diagno
     return ast.SourceFile(path, text, decls, _comments(text)), []
 
 
-_ESCAPES = {"n": "\n", "t": "\t", '"': '"', "\\": "\\", "{": "{{", "}": "}}"}
+_ESCAPES = {"n": "\n", "t": "\t", '"': '"', "\\": "\\"}
 
 
 class _Builder:
@@ -205,7 +211,7 @@ class _Builder:
                 i += 1
                 continue
             nxt = raw[i + 1] if i + 1 < len(raw) else ""
-            if nxt in ("n", "t", '"', "\\"):
+            if nxt in _ESCAPES:
                 out.append(_ESCAPES[nxt])
                 i += 2
             elif nxt == "u" and re.match(r"[0-9a-fA-F]{4}", raw[i + 2:i + 6]):
@@ -296,8 +302,9 @@ class _Builder:
     def literal(self, n: Tree) -> ast.Literal:
         neg, name, args = n.children
         terms = self.terms(args)
-        start = neg if neg is not None else name
-        return ast.Literal(str(name), terms, neg is None, self.span(start), has_parens=args is not None)
+        first, last = self.span(neg if neg is not None else name), self.span(args if args is not None else name)
+        span = ast.Span(self.path, first.line, first.column, last.end_line, last.end_column)
+        return ast.Literal(str(name), terms, neg is None, span, has_parens=args is not None)
 
     def terms(self, args: Tree | None) -> tuple[ast.Term, ...]:
         if args is None:

@@ -105,8 +105,8 @@ class Unifier:
             mates = sorted(m for m in groups[root] if m != k and m[0] in "pq")
             if root[0] == "c":
                 out[f"{names[k[0]]}.{k[1]}"] = root[1]
-            elif mates:
-                out[f"{names[k[0]]}.{k[1]}"] = " = ".join(f"{names[m[0]]}.{m[1]}" for m in mates)
+            elif k[0] == "q" and any(m[0] == "p" for m in mates):
+                out[f"{names[k[0]]}.{k[1]}"] = " = ".join(f"{names[m[0]]}.{m[1]}" for m in mates if m[0] == "p")
         return out
 
 
@@ -225,8 +225,8 @@ def compatibility(universe: Universe, p: Subtask, q: Subtask, max_leaves: int = 
         elif options[qi]:
             s = state[options[qi][0]]
             checks.append(Check(lit.text(), "violated",
-                                f"{p.name} yields {s.text()}, but no binding the meta-classes allow matches it "
-                                f"without contradicting another precondition"))
+                                f"{p.name} yields {s.text()}, but every binding (within the meta-classes) that "
+                                f"matches it leaves another precondition violated"))
         else:
             checks.append(Check(lit.text(), "open", f"{p.name} does not establish it"))
     return Transition(False, "", {}, tuple(checks), f"no binding lets {p.name} establish a precondition of "

@@ -7,6 +7,7 @@ The constants file is parsed with `ast` and only literal assignments are evaluat
 from __future__ import annotations
 
 import ast
+import contextlib
 import importlib.util
 import json
 import sys
@@ -14,6 +15,16 @@ from pathlib import Path
 
 WANTED = ("OBJECTS", "MOVABLE_RECEPTACLES", "VAL_RECEPTACLE_OBJECTS", "VAL_ACTION_OBJECTS",
           "OPENABLE_CLASS_LIST", "GOALS")
+SCENES = ("TRAIN_SCENE_NUMBERS", "TEST_SCENE_NUMBERS")
+
+
+def _range_list(node: ast.expr) -> list[int] | None:
+    """`list(range(a, b))` -> [a, ..., b-1] (the only non-literal form the scene lists use)."""
+    if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "list"
+            and len(node.args) == 1 and isinstance(node.args[0], ast.Call)
+            and isinstance(node.args[0].func, ast.Name) and node.args[0].func.id == "range"):
+        return list(range(*(ast.literal_eval(a) for a in node.args[0].args)))
+    return None
 
 
 def literal_assignments(path: Path) -> dict[str, object]:
@@ -22,11 +33,22 @@ def literal_assignments(path: Path) -> dict[str, object]:
     for node in tree.body:
         if isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Name):
             name = node.targets[0].id
+            if name in SCENES:
+                out[name] = _range_list(node.value) or []
             if name in WANTED:
-                try:
+                with contextlib.suppress(ValueError):
                     out[name] = ast.literal_eval(node.value)
-                except ValueError:
-                    pass
+        elif (isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Subscript)
+              and isinstance(node.targets[0].value, ast.Name) and node.targets[0].value.id in out):
+            # `VAL_RECEPTACLE_OBJECTS['DiningTable'] = VAL_RECEPTACLE_OBJECTS['TableTop']`
+            table = out[node.targets[0].value.id]
+            src = node.value
+            if isinstance(src, ast.Subscript) and isinstance(src.value, ast.Name) and src.value.id in out:
+                table[ast.literal_eval(node.targets[0].slice)] = out[src.value.id][ast.literal_eval(src.slice)]  # type: ignore[index]
+        elif (isinstance(node, ast.Expr) and isinstance(node.value, ast.Call)
+              and isinstance(node.value.func, ast.Attribute) and node.value.func.attr == "extend"
+              and isinstance(node.value.func.value, ast.Name) and node.value.func.value.id in SCENES):
+            out[node.value.func.value.id].extend(_range_list(node.value.args[0]) or [])  # type: ignore[union-attr]
         elif isinstance(node, ast.Delete):  # `del VAL_RECEPTACLE_OBJECTS['TableTop']`
             for t in node.targets:
                 if isinstance(t, ast.Subscript) and isinstance(t.value, ast.Name) and t.value.id in out:
@@ -61,6 +83,8 @@ def main() -> None:
         "affordances": actions,
         "receptacle_objects": recep_objects,
         "task_types": c["GOALS"],
+        "train_scenes": c["TRAIN_SCENE_NUMBERS"],
+        "test_scenes": c["TEST_SCENE_NUMBERS"],
     }
     json.dump(data, sys.stdout, indent=1, sort_keys=False)
     sys.stdout.write("\n")

@@ -1,0 +1,24 @@
+# CPU smoke run: a few GRPO steps with the bundled SmolLM2-135M-Instruct (CI-sized; see docs/training.md).
+model: null            # the bundled model (graphthink.models); or a local HF directory
+dtype: float32
+lora: {r: 8, alpha: 16, dropout: 0.0, target_modules: all-linear}
+ablation: null         # full GRPO; or a row of tab:ablation_grpo, e.g. no_edge
+one_shot: true         # the domain's one-shot example keeps the format reward varying
+max_rows: 16
+seed: 0
+torch_threads: 1
+grpo:                  # passed verbatim to trl.GRPOConfig
+  max_steps: 2
+  per_device_train_batch_size: 4
+  gradient_accumulation_steps: 1
+  num_generations: 4   # generation batch (4 x 1) is divisible by num_generations
+  max_completion_length: 48
+  learning_rate: 1.0e-5
+  temperature: 1.0
+  beta: 0.0
+  bf16: false
+  gradient_checkpointing: false
+  use_cpu: true
+  save_steps: 1
+  save_total_limit: 1
+  dataloader_num_workers: 0

@@ -1,0 +1,93 @@
+"""Execute a high-level plan in VirtualHome and report success, executability and the first error.
+
+Errors follow the Embodied Agent Interface taxonomy: grammar errors (parsing, hallucination, argument_count)
+before execution; runtime errors from the simulator (wrong_order, missing_step, affordance, additional_step).
+As in EAI, an additional step (the action's effect already holds: grabbing what is held, opening what is open)
+is counted but does not stop execution; any other runtime error does.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+from compiler.ir import Domain
+from graphthink.envs.virtualhome.env import StepResult, VirtualHomeEnv
+from graphthink.envs.virtualhome.goals import Goal
+from graphthink.envs.virtualhome.grounding import Grounder, GroundingError, Line, expand
+from graphthink.plan import Step
+
+ERROR_CATEGORIES = ("parsing", "hallucination", "argument_count", "wrong_order", "missing_step", "affordance",
+                    "additional_step")
+
+
+@dataclass(frozen=True)
+class PlanRun:
+    """What happened when a plan was executed. `error` is "" or one of ERROR_CATEGORIES (or "other")."""
+
+    success: bool
+    executable: bool
+    error: str = ""
+    message: str = ""
+    failed_step: int | None = None
+    script: tuple[str, ...] = ()
+    unmet: tuple[str, ...] = ()
+    additional_steps: int = 0
+    results: tuple[StepResult, ...] = field(default=(), repr=False)
+
+
+def _held(env: VirtualHomeEnv) -> frozenset[int]:
+    return frozenset(e["to_id"] for e in env.graph()["edges"]
+                     if e["from_id"] == env.char_id and e["relation_type"] in ("HOLDS_RH", "HOLDS_LH"))
+
+
+def _navigate(env: VirtualHomeEnv, line: Line) -> Line | None:
+    """How to carry out a WALK of a translation: skipped when the agent is already close to the target (or in
+    that room); a FIND (reach for it) while the agent sits or lies, as VirtualHome's programs do."""
+    if line.action not in ("WALK", "RUN") or len(line.objects) != 1:
+        return line
+    target = line.objects[0].id
+    g = env.graph()
+    if any(e["from_id"] == env.char_id and e["to_id"] == target and e["relation_type"] in ("CLOSE", "INSIDE")
+           for e in g["edges"]):
+        return None
+    char = next(n for n in g["nodes"] if n["id"] == env.char_id)
+    if {"SITTING", "LYING"} & set(char["states"]):
+        return Line("FIND", line.objects, line.step)
+    return line
+
+
+def run_plan(domain: Domain, steps: Sequence[Step], graph: Mapping, goal: Goal,
+             preferred: Mapping[str, Sequence[int]] | None = None) -> PlanRun:
+    """Ground each step in the current state, execute its lines, and check `goal` on the final graph."""
+    env = VirtualHomeEnv(dict(graph))
+    grounder = Grounder(graph, preferred, env.char_id)
+    if not steps:
+        return PlanRun(False, False, "parsing", "the plan has no steps")
+    additional = 0
+    failure: tuple[str, str, int] | None = None
+    for i, step in enumerate(steps):
+        try:
+            lines = expand(domain, step, i, grounder, _held(env))
+        except GroundingError as err:
+            failure = (err.category, str(err), i)
+            break
+        for line in lines:
+            todo = _navigate(env, line)
+            if todo is None:
+                continue
+            res = env.step(todo.text())
+            if res.ok:
+                continue
+            if res.category == "additional_step":
+                additional += 1
+                continue
+            failure = (res.category, res.message, i)
+            break
+        if failure is not None:
+            break
+    unmet = tuple(goal.unmet(env.graph(), env.executed()))
+    script = env.executed()
+    if failure is not None:
+        return PlanRun(False, False, failure[0], failure[1], failure[2], script, unmet, additional, tuple(env.history))
+    return PlanRun(not unmet, True, "", "", None, script, unmet, additional, tuple(env.history))

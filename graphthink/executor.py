@@ -1,0 +1,423 @@
+"""The memory-aware low-level policy (paper 3.2): subtasks -> translation table -> grounded low-level actions.
+
+    ex = Executor(world, domain)                       # memory on; Executor(world, memory=False) for the ablation
+    res = ex.run_plan([Step("PickupObject", ("Apple",)), Step("PutObject", ("Apple", "CounterTop"))],
+                      task=domain.task_by_name["pick_and_place_simple"], args={"o": "Apple", "r": "CounterTop"})
+    res.success, res.steps_done, res.events, res.low_level_trace, res.goal.gc
+    # or one subtask at a time (what the replanner drives): ex.run_subtask(step) -> SubtaskResult
+
+Each subtask expands through `domain.translations["alfred"]` (e.g. HeatObject(o, s) => GotoLocation(s);
+OpenObject(s); PutObject(o, s); ...). Types are grounded on perceived instances: GotoLocation(Apple) finds
+an apple (from memory, else by searching the receptacles that can hold one, opening closed ones to look
+inside); the object a subtask starts with in hand is the one it puts, heats and picks up again.
+
+Memory (on by default) is what the paper's ablation removes: positions of task-related objects seen on the
+way are cached and used instead of re-exploring; instance-level records keep the objects a plan has already
+placed out of later PickupObject steps of the same type, and send a second PutObject(x, r) to the same r
+instance. Without it the agent takes the first instance in view and the nearest receptacle.
+
+Recoverable problems stay in the policy (bounded): search the next location, open a closed container to look
+inside or to put into it, skip an Open/Close that is already done inside a longer expansion. Everything else
+becomes an ExecutionEvent (kind, subtask index, message, observation) for the replanner.
+"""
+
+from __future__ import annotations
+
+import random
+import zlib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+from compiler.ir import Domain, TaskType
+from graphthink.envs.alfred.types import (
+    AFFORDANCE,
+    CLOSE,
+    GOTO,
+    HALLUCINATION,
+    INVALID,
+    NOT_VISIBLE,
+    OPEN,
+    PICKUP,
+    PUT,
+    Action,
+    Feedback,
+    GoalReport,
+    Observation,
+)
+from graphthink.envs.alfred.world import AlfredWorld
+from graphthink.plan import Step
+from graphthink.semantics import Binding, bind
+
+# Event kinds.
+LOW_LEVEL_ERROR = "low_level_error"  # the world refused an action the policy cannot repair
+NOT_FOUND = "not_found"  # the object exists but the bounded search did not find a usable instance
+EFFECT_MISSING = "effect_missing"  # the actions ran but the subtask's effect did not happen (e.g. not heatable)
+BUDGET = "budget"  # the step budget ran out
+BAD_STEP = "bad_step"  # the step does not bind to a subtask (unknown name, wrong arity, no translation)
+EVENT_KINDS = (LOW_LEVEL_ERROR, NOT_FOUND, EFFECT_MISSING, BUDGET, BAD_STEP)
+_CHECKED_EFFECTS = ("hot", "cold", "clean", "sliced", "is_on")
+
+
+@dataclass(frozen=True)
+class ExecutionEvent:
+    """An unresolved problem for the replanner. `error` is the world's error kind where there is one."""
+
+    kind: str
+    subtask_index: int
+    step: str
+    message: str
+    observation: Observation
+    error: str = ""
+    action: str = ""
+
+
+@dataclass(frozen=True)
+class TraceEntry:
+    """One executed low-level action; `recovery` marks actions the policy added (search, opening to look)."""
+
+    subtask_index: int
+    feedback: Feedback
+    recovery: bool = False
+
+    @property
+    def action(self) -> Action:
+        return self.feedback.action
+
+
+@dataclass(frozen=True)
+class SubtaskResult:
+    index: int
+    step: Step
+    ok: bool
+    actions: tuple[TraceEntry, ...]
+    event: ExecutionEvent | None = None
+    bound: dict[str, str] = field(default_factory=dict)  # type -> the instance the subtask used
+    notes: tuple[str, ...] = ()  # what the policy recovered from
+
+
+@dataclass(frozen=True)
+class ExecutionResult:
+    success: bool  # every subtask ran and (when a task was given) its goal holds at instance level
+    steps_done: int
+    low_level_trace: tuple[TraceEntry, ...]
+    events: tuple[ExecutionEvent, ...]
+    subtasks: tuple[SubtaskResult, ...]
+    goal: GoalReport | None = None
+    nav_cost: int = 0
+    n_actions: int = 0
+
+
+class _Abort(Exception):
+    def __init__(self, kind: str, message: str, error: str = "", action: str = "") -> None:
+        super().__init__(message)
+        self.kind, self.message, self.error, self.action = kind, message, error, action
+
+
+class Executor:
+    """Runs subtasks in one world. Keeps memory across subtasks of a plan (unless `memory=False`)."""
+
+    def __init__(self, world: AlfredWorld, domain: Domain | None = None, *, memory: bool = True,
+                 step_budget: int = 600, max_search: int = 60, target: str = "alfred") -> None:
+        if domain is None:
+            from graphthink.domain import load_domain
+
+            domain = load_domain()
+        self.world, self.domain, self.memory = world, domain, memory
+        self.step_budget, self.max_search = step_budget, max_search
+        self.table = domain.translations[target]
+        self.trace: list[TraceEntry] = []
+        self.events: list[ExecutionEvent] = []
+        self.related: set[str] = set()  # task-related types whose sightings are cached
+        self.seen: dict[str, dict[str, int]] = {}  # type -> {instance: location} (memory)
+        self.placed: set[str] = set()  # instances a PutObject of this plan put down (memory)
+        self.touched: dict[str, str] = {}  # type -> last instance interacted with (memory)
+        self.used_receptacle: dict[str, str] = {}  # receptacle type -> instance this plan put things in (memory)
+        self.looked: dict[str, set[int]] = {}  # type -> locations fully inspected for it (memory)
+        self._index = 0
+        self._notes: list[str] = []
+        # Without memory the agent cannot tell instances apart: it takes one of those in view at random (seeded).
+        self._rng = random.Random(zlib.crc32(f"{world.name}|{world.seed}|policy".encode()))
+
+    # ------------------------------------------------------------------ public
+    def relate(self, steps: Sequence[Step]) -> None:
+        """Declare the task-related types (the plan's arguments and their slices) whose sightings are cached."""
+        sliceable = self.world.cls.sliceable
+        for s in steps:
+            for a in s.args:
+                self.related.add(a)
+                if a in sliceable:
+                    self.related.add(a + "Sliced")
+
+    def run_plan(self, steps: Sequence[Step], task: TaskType | None = None, args: Mapping[str, str] | None = None,
+                 stop_on_error: bool = True) -> ExecutionResult:
+        self.relate(steps)
+        results = []
+        for i, step in enumerate(steps):
+            r = self.run_subtask(step, i)
+            results.append(r)
+            if not r.ok and stop_on_error:
+                break
+        goal = self.world.check_goal(task, args or {}) if task is not None else None
+        done = sum(r.ok for r in results)
+        ok = done == len(steps) and (goal is None or goal.success)
+        return ExecutionResult(ok, done, tuple(self.trace), tuple(self.events), tuple(results), goal,
+                               sum(t.feedback.cost for t in self.trace if t.action.name == GOTO), len(self.trace))
+
+    def run_subtask(self, step: Step, index: int | None = None) -> SubtaskResult:
+        """Expand and execute one subtask; on failure the event is also appended to `self.events`."""
+        self._index = len({t.subtask_index for t in self.trace}) if index is None else index
+        self.relate([step])
+        start = len(self.trace)
+        self._notes = []
+        ctx: dict[str, str] = {}
+        try:
+            binding = bind(self.domain, step)
+            if isinstance(binding, str):
+                raise _Abort(BAD_STEP, binding, INVALID)
+            tr = self.table.get(step.action)
+            if tr is None:
+                raise _Abort(BAD_STEP, f"no low-level translation for {step.action}", INVALID)
+            held = self.world.held
+            if held is not None:
+                ctx[self.world.type_of(held)] = held
+            values = dict(binding.values)
+            low = [(a.action, tuple(t.ground(values) for t in a.args)) for a in tr.steps]
+            for k, (name, targs) in enumerate(low):
+                nxt = low[k + 1] if k + 1 < len(low) else None
+                self._do(name, targs, ctx, binding, nxt)
+            self._check_effects(binding, ctx)
+        except _Abort as ab:
+            ev = ExecutionEvent(ab.kind, self._index, step.text(), ab.message, self.world.observe(), ab.error,
+                                ab.action)
+            self.events.append(ev)
+            return SubtaskResult(self._index, step, False, tuple(self.trace[start:]), ev, dict(ctx),
+                                 tuple(self._notes))
+        return SubtaskResult(self._index, step, True, tuple(self.trace[start:]), None, dict(ctx), tuple(self._notes))
+
+    # ------------------------------------------------------------------ acting
+    def _act(self, action: Action, recovery: bool = False, must: bool = True) -> Feedback:
+        if len(self.trace) >= self.step_budget:
+            raise _Abort(BUDGET, f"step budget of {self.step_budget} low-level actions exhausted", "",
+                         action.text())
+        fb = self.world.step(action)
+        self.trace.append(TraceEntry(self._index, fb, recovery))
+        if fb.ok:
+            self._after(fb)
+        elif must:
+            raise _Abort(LOW_LEVEL_ERROR, fb.message, fb.error, action.text())
+        return fb
+
+    def _after(self, fb: Feedback) -> None:
+        if not self.memory:
+            return
+        for kind, iid in fb.changes:
+            if kind == "sliced":
+                self.seen.get(self.world.type_of(iid), {}).pop(iid, None)
+        self._cache(self.world.observe())
+
+    def _cache(self, obs: Observation) -> None:
+        for s in obs.objects:
+            if s.type in self.related:
+                self.seen.setdefault(s.type, {})[s.id] = obs.location
+        if obs.holding is not None:
+            self.seen.get(self.world.type_of(obs.holding), {}).pop(obs.holding, None)
+
+    def _do(self, name: str, args: tuple[str, ...], ctx: dict[str, str], binding: Binding,
+            nxt: tuple[str, tuple[str, ...]] | None) -> None:
+        w = self.world
+        main = binding.subtask.name == name  # the subtask's own action (OpenObject subtask -> OpenObject)
+        if name == GOTO:
+            target = args[0]
+            acquire = nxt is not None and nxt[0] == PICKUP and nxt[1][0] == target
+            ctx[target] = self._goto(target, acquire, ctx)
+            return
+        if name == PICKUP:
+            t = args[0]
+            iid = ctx.get(t)
+            if iid is None or not w.is_visible(iid):
+                iid = self._visible(t) or iid or t
+            self._open_around(iid)
+            fb = self._act(Action(PICKUP, iid))
+            ctx[t] = w.held or iid
+            self._record(w.held)
+            if fb.parent is not None:
+                self.placed.discard(w.held or "")
+            return
+        if name == PUT:
+            o, r = args
+            held = w.held
+            oid = held if held is not None and w.type_of(held) == o else o
+            rid = ctx.get(r) or self._here(r) or r
+            if rid in w.receptacles and w.receptacles[rid].openable and rid not in w.opened and w.is_visible(rid):
+                self._note(f"opened {rid} to put {oid} in it")
+                self._act(Action(OPEN, rid), recovery=True)
+            self._act(Action(PUT, oid, rid))
+            if self.memory:
+                self.placed.add(oid)
+                self._record(oid)
+                if rid in w.receptacles:
+                    self.used_receptacle[w.type_of(rid)] = rid
+            return
+        t = args[0]
+        iid = ctx.get(t) or self._here(t) or t
+        if name in (OPEN, CLOSE) and not main and iid in w.receptacles and w.receptacles[iid].openable \
+                and (iid in w.opened) == (name == OPEN):
+            self._note(f"{iid} already {'open' if name == OPEN else 'closed'}: skipped {name}")
+            return
+        self._act(Action(name, iid))
+        self._record(iid if iid in w.objects else None)
+
+    def _record(self, iid: str | None) -> None:
+        if self.memory and iid is not None and iid in self.world.objects:
+            self.touched[self.world.type_of(iid)] = iid
+
+    def _note(self, text: str) -> None:
+        self._notes.append(text)
+
+    def _here(self, t: str) -> str | None:
+        """An instance of type t at the agent's location (receptacle, device or visible object)."""
+        w = self.world
+        for rid in w.receptacles_at(w.location):
+            if w.type_of(rid) == t:
+                return rid
+        for did, d in w.devices.items():
+            if d.type == t and d.location == w.location:
+                return did
+        return self._visible(t)
+
+    def _visible(self, t: str, exclude: set[str] | frozenset[str] = frozenset()) -> str | None:
+        cands = [s.id for s in self.world.observe().objects if s.type == t and s.id not in exclude]
+        if not cands:
+            return None
+        return cands[0] if self.memory or len(cands) == 1 else self._rng.choice(cands)
+
+    def _open_around(self, iid: str) -> None:
+        """Recovery: the object is in a closed container right here -> open it."""
+        w = self.world
+        if iid not in w.objects or w.is_visible(iid):
+            return
+        for anc in w.ancestors(iid):
+            if anc in w.receptacles:
+                r = w.receptacles[anc]
+                if r.location == w.location and r.openable and anc not in w.opened:
+                    self._note(f"opened {anc} to reach {iid}")
+                    self._act(Action(OPEN, anc), recovery=True)
+                return
+
+    # ------------------------------------------------------------------ navigation and search
+    def _goto(self, target: str, acquire: bool, ctx: dict[str, str]) -> str:
+        w = self.world
+        kind = w.kind(target)
+        if kind is None:
+            raise _Abort(LOW_LEVEL_ERROR, f"there is no {target} in this scene", HALLUCINATION,
+                         Action(GOTO, target).text())
+        if kind in ("receptacle", "device"):
+            iid = self.used_receptacle.get(target) if self.memory else None
+            if iid is None:
+                iid = min(w.instances(target), key=lambda i: (w.distance(w.location, w.location_of(i) or 0), i))
+            self._act(Action(GOTO, iid))
+            return iid
+        held = w.held
+        if held is not None and w.type_of(held) == target and not acquire:
+            return held
+        if not acquire and target in ctx and ctx[target] in w.objects and not w.objects[ctx[target]].gone:
+            iid = ctx[target]
+            self._act(Action(GOTO, iid))
+            return iid
+        iid = self._find(target, acquire)
+        if iid is None:
+            raise _Abort(NOT_FOUND, f"searched every place a {target} can be: no usable {target} found", NOT_VISIBLE,
+                         Action(GOTO, target).text())
+        return iid
+
+    def _find(self, t: str, acquire: bool) -> str | None:
+        exclude = self.placed if (self.memory and acquire) else set()
+        if self.memory:
+            if not acquire and t in self.touched and self._usable(self.touched[t]):
+                iid = self.touched[t]
+                if self._reach(iid):
+                    return iid
+            for iid in self._known(t, exclude):
+                if self._reach(iid):
+                    return iid
+        found = self._explore(t, exclude)
+        if found is None and exclude:
+            for iid in self._known(t, set()):
+                if self._reach(iid):
+                    self._note(f"no other {t} found: reusing {iid}")
+                    return iid
+        return found
+
+    def _usable(self, iid: str) -> bool:
+        o = self.world.objects.get(iid)
+        return o is not None and not o.gone and iid != self.world.held
+
+    def _known(self, t: str, exclude: set[str]) -> list[str]:
+        w = self.world
+        cands = [(w.distance(w.location, loc), i) for i, loc in self.seen.get(t, {}).items()
+                 if i not in exclude and self._usable(i)]
+        return [i for _, i in sorted(cands)]
+
+    def _reach(self, iid: str) -> bool:
+        """Go to a remembered instance and make sure it is reachable (open its container); forget it if not."""
+        w = self.world
+        if w.location_of(iid) != w.location or not w.is_visible(iid):
+            self._act(Action(GOTO, iid))
+        self._open_around(iid)
+        if w.is_visible(iid) and any(s.id == iid for s in w.observe().objects):
+            return True
+        self.seen.get(w.type_of(iid), {}).pop(iid, None)
+        return False
+
+    def _explore(self, t: str, exclude: set[str] | frozenset[str]) -> str | None:
+        """Visit receptacle locations that can hold t (nearest first), opening closed ones to look inside."""
+        w = self.world
+        cls = w.cls
+        hosts = cls.hosts_of(t)
+        hosts = hosts | {h for m in hosts if m in cls.movable for h in cls.hosts_of(m)}
+        todo = {w.receptacles[r].location for r in w.receptacles if w.receptacles[r].type in hosts}
+        if self.memory:
+            todo -= self.looked.get(t, set())
+        visited = 0
+        while visited < self.max_search:
+            loc = w.location if w.location in todo else min(
+                todo, key=lambda lc: (w.distance(w.location, lc), lc), default=None)
+            if loc is None:
+                return None
+            todo.discard(loc)
+            visited += 1
+            if loc != w.location:
+                rid = w.receptacles_at(loc)[0]
+                self._note(f"searching for {t}: went to {rid}")
+                self._act(Action(GOTO, rid), recovery=True)
+            found = self._visible(t, exclude)
+            if found is not None:
+                return found
+            for rid in w.receptacles_at(loc):
+                r = w.receptacles[rid]
+                if r.openable and rid not in w.opened and r.type in hosts:
+                    self._note(f"opened {rid} to look for {t}")
+                    self._act(Action(OPEN, rid), recovery=True)
+                    found = self._visible(t, exclude)
+                    if found is not None:
+                        return found
+                    self._act(Action(CLOSE, rid), recovery=True)
+            if self.memory:
+                self.looked.setdefault(t, set()).add(loc)
+        return None
+
+    # ------------------------------------------------------------------ effects
+    def _check_effects(self, binding: Binding, ctx: dict[str, str]) -> None:
+        w = self.world
+        for lit in binding.subtask.post:
+            if not lit.positive or lit.predicate not in _CHECKED_EFFECTS or not lit.args:
+                continue
+            t = lit.args[0].ground(binding.values)
+            iid = ctx.get(t)
+            if iid is None:
+                continue
+            st = w.state(iid)
+            key = "on" if lit.predicate == "is_on" else lit.predicate
+            if not st[key]:
+                raise _Abort(EFFECT_MISSING, f"{iid} is not {lit.predicate.replace('is_', '')} after "
+                             f"{binding.subtask.name}: a {w.type_of(iid)} cannot be made {key}", AFFORDANCE)

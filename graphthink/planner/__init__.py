@@ -1,0 +1,18 @@
+"""The high-level planner (paper 3.1): backends, prompting strategies, verification, constrained decoding."""
+
+from graphthink.planner.backends import (
+    Backend,
+    BackendError,
+    OpenAIBackend,
+    ScriptedBackend,
+    TransformersBackend,
+    make_backend,
+)
+from graphthink.planner.core import Attempt, Planner, PlanResult
+from graphthink.planner.objects import ObjectsError, load_objects, split_objects
+from graphthink.planner.prompting import Example, PromptBuilder, load_examples
+from graphthink.planner.verify import PlanError, Verification, verify_completion, verify_steps
+
+__all__ = ["Attempt", "Backend", "BackendError", "Example", "ObjectsError", "OpenAIBackend", "PlanError",
+           "PlanResult", "Planner", "PromptBuilder", "ScriptedBackend", "TransformersBackend", "Verification",
+           "load_examples", "load_objects", "make_backend", "split_objects", "verify_completion", "verify_steps"]

@@ -1,0 +1,124 @@
+"""Prompting strategies over the compiled templates: task_graph (paper 3.1.2), zero_shot, few_shot, cot, rag.
+
+Examples for few_shot and rag come from a training set (JSONL with an instruction, a plan and optionally the
+objects; see `load_examples`) or, without one, from the domain's own worked examples. rag retrieves the k most
+similar training instructions with BM25 (rank_bm25).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from compiler.backends.prompt import (
+    STRATEGIES,
+    correction_template,
+    default_context,
+    domain_examples,
+    plan_classes,
+    prompt_template,
+    render,
+)
+from compiler.ir import Domain
+from graphthink.plan import Step, format_answer
+
+MAX_PREVIOUS_CHARS = 1500
+MAX_FEEDBACK = 5
+_TOKEN = re.compile(r"[a-z]+")
+
+
+@dataclass(frozen=True)
+class Example:
+    instruction: str
+    steps: tuple[str, ...]
+    objects: dict = field(default_factory=dict)
+
+    def context(self) -> dict:
+        steps = [Step.parse(s) or Step(s) for s in self.steps]
+        return {"instruction": self.instruction, "objects": self.objects, "answer": format_answer(steps)}
+
+
+def _first(row: Mapping, keys: Sequence[str]):
+    return next((row[k] for k in keys if row.get(k)), None)
+
+
+def load_examples(path: str | Path, limit: int | None = None) -> list[Example]:
+    """Training examples from JSONL: instruction (`instruction`|`task_desc`), plan (`plan`|`high_level`|`steps`,
+    a list of step texts or [action, args...] lists) and optional objects (`env_objects`|`objects`)."""
+    out = []
+    with Path(path).open(encoding="utf-8") as fh:
+        for line in fh:
+            if not line.strip():
+                continue
+            row = json.loads(line)
+            instr = _first(row, ("instruction", "task_desc", "goal"))
+            plan = _first(row, ("plan", "high_level", "steps", "gt_plan"))
+            if not isinstance(instr, str) or not isinstance(plan, list):
+                continue
+            steps = tuple(s if isinstance(s, str) else Step(s[0], tuple(s[1:])).text() for s in plan
+                          if isinstance(s, str) or (isinstance(s, list) and s and all(isinstance(a, str) for a in s)))
+            objects = _first(row, ("env_objects", "objects")) or {}
+            out.append(Example(instr, steps, objects if isinstance(objects, dict) else {}))
+            if limit is not None and len(out) >= limit:
+                break
+    return out
+
+
+class BM25Retriever:
+    def __init__(self, examples: Sequence[Example]):
+        from rank_bm25 import BM25Okapi
+
+        self.examples = list(examples)
+        self.bm25 = BM25Okapi([self._tokens(e.instruction) for e in self.examples])
+
+    @staticmethod
+    def _tokens(text: str) -> list[str]:
+        return _TOKEN.findall(text.lower()) or ["_"]
+
+    def top(self, query: str, k: int) -> list[Example]:
+        scores = self.bm25.get_scores(self._tokens(query))
+        best = sorted(range(len(scores)), key=lambda i: (-scores[i], i))[:k]
+        return [self.examples[i] for i in best]
+
+
+class PromptBuilder:
+    """Renders a strategy's prompt and the correction prompt for one domain."""
+
+    def __init__(self, domain: Domain, strategy: str = "task_graph", examples: Sequence[Example] | None = None,
+                 k: int = 3, example_objects: bool = False):
+        if strategy not in STRATEGIES:
+            raise ValueError(f"unknown strategy {strategy!r}; choose from {', '.join(STRATEGIES)}")
+        self.domain, self.strategy, self.k = domain, strategy, k
+        self.template = prompt_template(domain, strategy)
+        self.correction = correction_template(domain)
+        self.example_objects = example_objects
+        self.examples = list(examples) if examples else [
+            Example(e["instruction"], tuple(e["steps"]), e["objects"]) for e in domain_examples(domain)]
+        self.retriever = BM25Retriever(self.examples) if strategy == "rag" and self.examples else None
+
+    def _examples(self, instruction: str) -> list[dict]:
+        if self.strategy == "task_graph":
+            return default_context(self.domain, "task_graph")["examples"]
+        if self.strategy == "few_shot":
+            chosen = self.examples[: self.k]
+        elif self.strategy == "rag" and self.retriever is not None:
+            chosen = self.retriever.top(instruction, self.k)
+        else:
+            return []
+        ctx = [e.context() for e in chosen]
+        if not self.example_objects:  # keep the prompt short: objects of the example only where it has them
+            for c in ctx:
+                c["objects"] = {k: v for k, v in c["objects"].items() if v and len(v) <= 8}
+        return ctx
+
+    def build(self, instruction: str, env_objects: Mapping[str, Sequence[str]]) -> str:
+        objects = {c: list(env_objects.get(c, ())) for c in plan_classes(self.domain)}
+        return render(self.template, objects=objects, instruction=instruction, examples=self._examples(instruction))
+
+    def correct(self, base: str, previous: str, feedback: Sequence[str]) -> str:
+        prev = previous if len(previous) <= MAX_PREVIOUS_CHARS else previous[:MAX_PREVIOUS_CHARS] + " [...]"
+        return render(self.correction, base=base.rstrip("\n"), previous=prev.strip() or "(empty)",
+                      feedback=list(feedback)[:MAX_FEEDBACK])

@@ -1,0 +1,72 @@
+"""Training configuration: one YAML or JSON file (configs/*.yaml) validated by pydantic.
+
+`grpo` is passed verbatim to trl.GRPOConfig (so every TRL option is available: num_generations,
+max_completion_length, use_vllm, vllm_mode, bf16, gradient_checkpointing, ...); the other keys are ours.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+
+class LoraSettings(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    r: int = 16
+    alpha: int = 32
+    dropout: float = 0.05
+    target_modules: list[str] | str = "all-linear"
+
+
+class TrainConfig(BaseModel):
+    """What `graphthink train` reads. `lora: null` means a full fine-tune."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    model: str | None = None  # None: the bundled SmolLM2-135M-Instruct; else a local HF directory
+    dtype: str = "float32"
+    lora: LoraSettings | None = Field(default_factory=LoraSettings)
+    ablation: str | None = None  # a row of tab:ablation_grpo (graphthink.rewards.ABLATIONS)
+    prompt: str | None = None  # prompt strategy; None: task_graph, or zero_shot for the no_graph_prompt row
+    one_shot: bool = True  # include the domain's one-shot example in the task-graph prompt
+    max_rows: int | None = None  # use the first N dataset rows (after shuffling with `seed`)
+    seed: int = 0
+    torch_threads: int | None = 1
+    grpo: dict[str, Any] = Field(default_factory=dict)
+
+
+def _read(path: Path) -> Any:
+    text = path.read_text(encoding="utf-8")
+    if path.suffix in (".yaml", ".yml"):
+        import yaml
+
+        try:
+            return yaml.safe_load(text)
+        except yaml.YAMLError as err:
+            mark = getattr(err, "problem_mark", None)
+            where = f":{mark.line + 1}:{mark.column + 1}" if mark else ""
+            raise ValueError(f"{path}{where}: invalid YAML: {getattr(err, 'problem', err)}") from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as err:
+        raise ValueError(f"{path}:{err.lineno}:{err.colno}: invalid JSON: {err.msg}") from None
+
+
+def load_config(path: str | Path) -> TrainConfig:
+    """Read and validate a training config; errors are one line naming the file and the field."""
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"config not found: {p}")
+    data = _read(p)
+    if not isinstance(data, dict):
+        raise ValueError(f"{p}: a training config must be a mapping")
+    try:
+        return TrainConfig.model_validate(data)
+    except ValidationError as err:
+        first = err.errors()[0]
+        loc = ".".join(str(x) for x in first["loc"])
+        raise ValueError(f"{p}: {loc}: {first['msg']}") from None

@@ -1,0 +1,99 @@
+"""Training rows (the datasets' JSONL schema) and the GRPO prompt dataset built from them.
+
+A row needs `instruction`, `env_objects` (meta-class -> type names) and `gt_plan` (step texts); `critical`,
+`task_type` and `id` are used when present (the columns reach the reward functions by name).
+"""
+
+from __future__ import annotations
+
+import json
+import random
+from pathlib import Path
+from typing import Any
+
+from compiler.backends import prompt as prompts
+from compiler.ir import Domain
+from graphthink.plan import _step_from
+
+REQUIRED = ("instruction", "env_objects", "gt_plan")
+REWARD_COLUMNS = ("env_objects", "gt_plan", "critical", "task_type")
+
+
+def load_rows(path: str | Path) -> list[dict[str, Any]]:
+    """Read a JSONL dataset; a bad line is a one-line error `file:line:col: ...`."""
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"dataset not found: {p}")
+    rows = []
+    with p.open(encoding="utf-8") as fh:
+        for n, line in enumerate(fh, 1):
+            if not line.strip():
+                continue
+            try:
+                row = json.loads(line)
+            except json.JSONDecodeError as err:
+                raise ValueError(f"{p}:{n}:{err.colno}: invalid JSON: {err.msg}") from None
+            if not isinstance(row, dict):
+                raise ValueError(f"{p}:{n}:1: a row must be a JSON object")
+            missing = [k for k in REQUIRED if k not in row]
+            if missing:
+                raise ValueError(f"{p}:{n}:1: row lacks {', '.join(missing)}")
+            if not isinstance(row["env_objects"], dict) or not isinstance(row["gt_plan"], list):
+                raise ValueError(f"{p}:{n}:1: env_objects must be an object and gt_plan a list")
+            rows.append(row)
+    if not rows:
+        raise ValueError(f"{p}: the dataset is empty")
+    return rows
+
+
+_TEMPLATES: dict[tuple[int, str], tuple[Domain, str, dict]] = {}
+
+
+def _template(domain: Domain, strategy: str) -> tuple[str, dict]:
+    """(template text, default context) per domain and strategy, built once."""
+    hit = _TEMPLATES.get((id(domain), strategy))
+    if hit is None or hit[0] is not domain:
+        hit = (domain, prompts.prompt_template(domain, strategy), prompts.default_context(domain, strategy))
+        _TEMPLATES[(id(domain), strategy)] = hit
+    return hit[1], hit[2]
+
+
+def prompt_text(domain: Domain, row: dict[str, Any], strategy: str = "task_graph", one_shot: bool = True) -> str:
+    """The planner prompt of a row (the prompt backend's template, objects restricted to the plan classes)."""
+    env = row["env_objects"]
+    objects = {c: list(env.get(c) or ()) for c in prompts.plan_classes(domain)}
+    template, context = _template(domain, strategy)
+    return prompts.render(template, objects=objects, instruction=row["instruction"],
+                          **(context if one_shot else {**context, "examples": []}))
+
+
+def _step_texts(items: list[Any]) -> list[str]:
+    """Steps as `Action(A, B)` texts (rows may hold them as strings, lists or {action, args} objects)."""
+    out = []
+    for item in items:
+        step = item if isinstance(item, str) else _step_from(item)
+        out.append(step if isinstance(step, str) else (step.text() if step else json.dumps(item)))
+    return out
+
+
+def grpo_dataset(domain: Domain, rows: list[dict[str, Any]], strategy: str = "task_graph", one_shot: bool = True,
+                 max_rows: int | None = None, seed: int = 0):
+    """A datasets.Dataset with a conversational `prompt` and the reward columns (JSON-typed where nested)."""
+    from datasets import Dataset
+
+    rows = list(rows)
+    random.Random(seed).shuffle(rows)
+    if max_rows is not None:
+        rows = rows[:max_rows]
+    records = []
+    for row in rows:
+        rec = {"prompt": [{"role": "user", "content": prompt_text(domain, row, strategy, one_shot)}]}
+        rec["env_objects"] = json.dumps(row["env_objects"], sort_keys=True)
+        rec["gt_plan"] = _step_texts(row["gt_plan"])
+        rec["critical"] = _step_texts(row["critical"]) if row.get("critical") is not None else None
+        rec["task_type"] = row.get("task_type")
+        records.append(rec)
+    if all(r["critical"] is None for r in records):
+        for r in records:
+            del r["critical"]
+    return Dataset.from_list(records)

@@ -1,0 +1,138 @@
+"""`graphthink train`: TRL's GRPOTrainer with the task-graph rewards, LoRA (peft) or full fine-tune.
+
+Output directory layout:
+  checkpoints/checkpoint-N/   TRL/Trainer checkpoints (resume with --resume); final-adapter/ with LoRA
+  metrics.jsonl               every logged metric (rewards per component, loss, KL, lengths, ...)
+  reward_curve.png            R_total and the components against the step
+  model/                      the final model: full weights (LoRA merged) + tokenizer, loadable by
+                              graphthink.models.load_causal_lm(path)
+  train_config.json           the resolved configuration
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from compiler.ir import Domain
+from graphthink.rewards import ablation_settings, reward_functions
+from graphthink.training.config import TrainConfig
+from graphthink.training.data import grpo_dataset, load_rows
+from graphthink.training.metrics import MetricsLog, plot_rewards
+
+# Our defaults for keys the config leaves out (TRL's own defaults apply to everything else).
+GRPO_DEFAULTS: dict[str, Any] = {
+    "logging_steps": 1,
+    "save_strategy": "steps",
+    "save_steps": 10,
+    "save_total_limit": 2,
+    "report_to": "none",
+    "remove_unused_columns": False,
+    "num_completions_to_print": 0,
+}
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    output: str
+    model_dir: str
+    metrics: str
+    plot: str | None
+    steps: int
+
+
+def _dtype(name: str):
+    import torch
+
+    try:
+        return getattr(torch, name)
+    except AttributeError:
+        raise ValueError(f"unknown dtype {name!r}") from None
+
+
+def _latest_checkpoint(ckpt_dir: Path) -> str | None:
+    ckpts = sorted(ckpt_dir.glob("checkpoint-*"), key=lambda p: int(p.name.split("-")[-1]))
+    return str(ckpts[-1]) if ckpts else None
+
+
+def _save_model(trainer, tokenizer, target: Path) -> None:
+    """Save a plain HF model dir (LoRA merged into the weights) atomically."""
+    model = trainer.accelerator.unwrap_model(trainer.model)
+    tmp = Path(tempfile.mkdtemp(prefix=".model-", dir=target.parent))
+    try:
+        if hasattr(model, "merge_and_unload"):
+            model = model.merge_and_unload()
+        model.save_pretrained(tmp)
+        tokenizer.save_pretrained(tmp)
+        if target.exists():
+            shutil.rmtree(target)
+        tmp.rename(target)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def train(domain: Domain, dataset: str | Path, config: TrainConfig, output: str | Path,
+          resume: bool = False) -> TrainResult:
+    """Run GRPO on `dataset` (JSONL rows) and write checkpoints, metrics, the reward plot and the final model."""
+    import torch
+    from transformers import AutoModelForCausalLM, AutoTokenizer
+    from trl import GRPOConfig, GRPOTrainer
+
+    from graphthink.models import resolve_model_dir
+
+    if config.torch_threads is not None:
+        torch.set_num_threads(config.torch_threads)
+    os.environ.setdefault("HF_HUB_OFFLINE", "1")
+    out = Path(output)
+    ckpt_dir = out / "checkpoints"
+    if out.exists() and any(out.iterdir()) and not resume:
+        raise FileExistsError(f"{out} is not empty: pass --resume to continue, or choose another --output")
+    out.mkdir(parents=True, exist_ok=True)
+    settings = ablation_settings(config.ablation)
+    strategy = config.prompt or settings["prompt"]
+
+    rows = load_rows(dataset)
+    train_ds = grpo_dataset(domain, rows, strategy, config.one_shot, config.max_rows, config.seed)
+    funcs = reward_functions(domain, config.ablation)
+
+    model_dir = resolve_model_dir(config.model)
+    tokenizer = AutoTokenizer.from_pretrained(model_dir)
+    if tokenizer.pad_token is None:
+        tokenizer.pad_token = tokenizer.eos_token
+    model = AutoModelForCausalLM.from_pretrained(model_dir, dtype=_dtype(config.dtype))
+
+    peft_config = None
+    if config.lora is not None:
+        from peft import LoraConfig
+
+        peft_config = LoraConfig(r=config.lora.r, lora_alpha=config.lora.alpha, lora_dropout=config.lora.dropout,
+                                 target_modules=config.lora.target_modules, task_type="CAUSAL_LM")
+
+    grpo_args = {**GRPO_DEFAULTS, **config.grpo, "output_dir": str(ckpt_dir), "seed": config.seed}
+    args = GRPOConfig(**grpo_args)
+    metrics_path = out / "metrics.jsonl"
+    (out / "train_config.json").write_text(json.dumps({
+        "domain": domain.name, "dataset": str(dataset), "rows": len(train_ds), "model": str(model_dir),
+        "prompt": strategy, "ablation": settings["label"], "rewards": list(funcs), **config.model_dump(),
+    }, indent=2, default=str), encoding="utf-8")
+
+    trainer = GRPOTrainer(model=model, reward_funcs=list(funcs.values()), args=args, train_dataset=train_ds,
+                          processing_class=tokenizer, peft_config=peft_config, callbacks=[MetricsLog(metrics_path)])
+    checkpoint = _latest_checkpoint(ckpt_dir) if resume else None
+    trainer.train(resume_from_checkpoint=checkpoint)
+
+    plot = None
+    if trainer.accelerator.is_main_process:
+        if peft_config is not None:
+            trainer.save_model(str(ckpt_dir / "final-adapter"))
+        _save_model(trainer, tokenizer, out / "model")
+        if metrics_path.is_file():
+            plot = plot_rewards(metrics_path, out / "reward_curve.png",
+                                title=f"GRPO on {Path(dataset).name} ({settings['label']})")
+    return TrainResult(str(out), str(out / "model"), str(metrics_path), plot, trainer.state.global_step)

@@ -1,0 +1,45 @@
+"""The bundled 135M model through the transformers backend (slow: loads the model once)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+import xgrammar as xgr
+
+from compiler.backends.decoding import plan_grammar
+from graphthink.planner import Planner, TransformersBackend
+
+ENV = {"obj": ["Apple", "Knife", "Tomato", "TomatoSliced"], "rec": ["CounterTop", "Fridge", "Microwave"],
+       "mov": ["Bowl"], "spec": ["Fridge", "Microwave"]}
+
+
+@pytest.mark.slow
+def test_constrained_generation_is_in_the_grammar_with_forced_tokens(alfred_domain, bundled_lm):
+    backend = TransformersBackend()
+    grammar = plan_grammar(alfred_domain, ENV, think="empty", min_steps=3, max_steps=4)
+    planner = Planner(alfred_domain, backend, constrained=True, max_iterations=1)
+    planner.grammar = lambda env: grammar
+    result = planner.plan("Put a cold tomato slice on the counter.", ENV)
+    out = result.raw[0]
+    assert xgr.testing._is_grammar_accept_string(xgr.Grammar.from_ebnf(grammar), out), out
+    assert result.first.verification.graph_ok and 3 <= len(result.first.verification.steps) <= 4
+    stats = backend.last_stats[-1]
+    assert stats.forced_tokens > 0 and stats.forward_passes < stats.new_tokens
+    # the second prompt shares the static prefix: its KV cache is reused
+    backend.generate(["Short prompt"], 4)
+    planner.plan("Put a cold apple in the fridge.", ENV)
+    assert backend.last_stats[-1].cached_prompt_tokens > 400
+
+
+@pytest.mark.slow
+def test_cli_plan_json():
+    cmd = [sys.executable, "-m", "graphthink.cli", "plan", "--instruction", "Put a hot apple on the counter.",
+           "--objects", "Apple,CounterTop,Microwave", "--constrained", "--max-iterations", "1",
+           "--max-new-tokens", "48", "--json"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    data = json.loads(proc.stdout)
+    assert set(data) == {"plan", "valid", "errors", "iterations", "seconds"} and data["iterations"] == 1
+    assert proc.returncode == (0 if data["valid"] else 1)
