@@ -33,6 +33,7 @@ CODES: dict[str, str] = {
     "E402": "critical subtask not in the domain",
     "E403": "template placeholder names no parameter",
     "E404": "task without instruction templates or goals",
+    "E405": "no subtask can start from the initial state",
     "E501": "included file not found or unreadable",
     "E502": "cycle in extends/import",
     "E503": "member data file or key not found",

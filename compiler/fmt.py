@@ -3,7 +3,7 @@
 The formatter re-emits every token of the parse tree in order (strings verbatim), so the formatted
 file has the same syntax tree and compiles to the same IR; only whitespace and line breaks change.
 Layout: one declaration per line, block bodies indented by two spaces, `pre`/`post` aligned, blank
-lines kept (collapsed to one) and forced around blocks, lists wrapped at 120 columns after `,` `;` `|`.
+lines kept (collapsed to one) and forced around blocks, lists wrapped at 120 columns after `,` `;` or before `|`.
 Comments: a full-line comment stays in front of the line it preceded; a same-line comment stays at the
 end of its line (several same-line comments of one wrapped item move in front of it).
 """
@@ -135,7 +135,7 @@ def _layout(unit: _Unit) -> list[str]:
         elif value == ")":
             depth -= 1
         elif depth == 0 and value in SEPARATORS:
-            cuts.append(i + 1)
+            cuts.append(i if value == "|" else i + 1)  # `|` starts the continuation line
         elif depth == 0 and value in ANCHORS and not cuts:
             anchor = i + 1
     if not cuts or anchor is None:

@@ -473,5 +473,12 @@ def analyze(program: Program) -> tuple[ir.Domain | None, list[Diagnostic]]:
     if any(d.is_error for d in an.diags):
         return None, an.diags
     domain = an.lower()
+    if not domain.start_subtasks:
+        span = an.scope.domain.span if an.scope.domain else ast.Span(program.root, 1, 1)
+        what = "declares no subtasks" if not domain.subtasks else "has no subtask whose preconditions 'init' allows"
+        an.error("E405", f"domain '{domain.name}' {what}, so no plan can start", span,
+                 expected="at least one subtask that can run first", found="none",
+                 suggestion="add a subtask, or an 'init' fact its preconditions need")
+        return None, an.diags
     an.graph_warnings(domain)
     return domain, an.diags

@@ -46,7 +46,7 @@ from graphthink.envs.alfred.types import (
 )
 from graphthink.envs.alfred.world import AlfredWorld
 from graphthink.plan import Step
-from graphthink.semantics import Binding, bind
+from graphthink.semantics import Binding, apply, bind, initial_state, unmet
 
 # Event kinds.
 LOW_LEVEL_ERROR = "low_level_error"  # the world refused an action the policy cannot repair
@@ -56,6 +56,11 @@ BUDGET = "budget"  # the step budget ran out
 BAD_STEP = "bad_step"  # the step does not bind to a subtask (unknown name, wrong arity, no translation)
 EVENT_KINDS = (LOW_LEVEL_ERROR, NOT_FOUND, EFFECT_MISSING, BUDGET, BAD_STEP)
 _CHECKED_EFFECTS = ("hot", "cold", "clean", "sliced", "is_on")
+
+# Failure categories of a plan (the paper's error rates: MSR missing step, WTR wrong transfer/order, AER
+# affordance), from the failing event and the domain's preconditions.
+MISSING_STEP, WRONG_ORDER, AFFORDANCE_ERROR = "missing_step", "wrong_order", "affordance"
+HALLUCINATION_ERROR, GOAL_UNMET = "hallucination", "goal_unmet"
 
 
 @dataclass(frozen=True)
@@ -105,6 +110,8 @@ class ExecutionResult:
     goal: GoalReport | None = None
     nav_cost: int = 0
     n_actions: int = 0
+    failure: str = ""  # "" on success, else a category: missing_step, wrong_order, affordance, ... (diagnose)
+    unmet: tuple[str, ...] = ()  # the failing subtask's domain preconditions unmet at that point of the plan
 
 
 class _Abort(Exception):
@@ -134,6 +141,7 @@ class Executor:
         self.used_receptacle: dict[str, str] = {}  # receptacle type -> instance this plan put things in (memory)
         self.looked: dict[str, set[int]] = {}  # type -> locations fully inspected for it (memory)
         self._index = 0
+        self._calls = 0
         self._notes: list[str] = []
         # Without memory the agent cannot tell instances apart: it takes one of those in view at random (seeded).
         self._rng = random.Random(zlib.crc32(f"{world.name}|{world.seed}|policy".encode()))
@@ -160,12 +168,20 @@ class Executor:
         goal = self.world.check_goal(task, args or {}) if task is not None else None
         done = sum(r.ok for r in results)
         ok = done == len(steps) and (goal is None or goal.success)
+        failure, missing = "", ()
+        bad = next((r for r in results if not r.ok), None)
+        if bad is not None and bad.event is not None:
+            failure, missing = diagnose(self.domain, self.world, steps, bad.index, bad.event)
+        elif not ok:
+            failure = GOAL_UNMET
         return ExecutionResult(ok, done, tuple(self.trace), tuple(self.events), tuple(results), goal,
-                               sum(t.feedback.cost for t in self.trace if t.action.name == GOTO), len(self.trace))
+                               sum(t.feedback.cost for t in self.trace if t.action.name == GOTO), len(self.trace),
+                               failure, missing)
 
     def run_subtask(self, step: Step, index: int | None = None) -> SubtaskResult:
         """Expand and execute one subtask; on failure the event is also appended to `self.events`."""
-        self._index = len({t.subtask_index for t in self.trace}) if index is None else index
+        self._index = self._calls if index is None else index
+        self._calls += 1
         self.relate([step])
         start = len(self.trace)
         self._notes = []
@@ -234,14 +250,14 @@ class Executor:
         if name == PICKUP:
             t = args[0]
             iid = ctx.get(t)
+            if iid is not None:
+                self._open_around(iid)
             if iid is None or not w.is_visible(iid):
                 iid = self._visible(t) or iid or t
-            self._open_around(iid)
-            fb = self._act(Action(PICKUP, iid))
+            self._act(Action(PICKUP, iid))
             ctx[t] = w.held or iid
             self._record(w.held)
-            if fb.parent is not None:
-                self.placed.discard(w.held or "")
+            self.placed.discard(w.held or "")  # in hand again: no longer where the plan put it
             return
         if name == PUT:
             o, r = args
@@ -312,12 +328,18 @@ class Executor:
             raise _Abort(LOW_LEVEL_ERROR, f"there is no {target} in this scene", HALLUCINATION,
                          Action(GOTO, target).text())
         if kind in ("receptacle", "device"):
-            iid = self.used_receptacle.get(target) if self.memory else None
+            iid = target if target in w.receptacles or target in w.devices else None
+            if iid is None and self.memory:
+                iid = self.used_receptacle.get(target)
             if iid is None:
                 iid = min(w.instances(target), key=lambda i: (w.distance(w.location, w.location_of(i) or 0), i))
             self._act(Action(GOTO, iid))
             return iid
         held = w.held
+        if target in w.objects:  # an instance id (from perception, e.g. a replanner's revised step)
+            if target == held or (self._usable(target) and self._reach(target)):
+                return target
+            raise _Abort(NOT_FOUND, f"{target} is not reachable", NOT_VISIBLE, Action(GOTO, target).text())
         if held is not None and w.type_of(held) == target and not acquire:
             return held
         if not acquire and target in ctx and ctx[target] in w.objects and not w.objects[ctx[target]].gone:
@@ -421,3 +443,45 @@ class Executor:
             if not st[key]:
                 raise _Abort(EFFECT_MISSING, f"{iid} is not {lit.predicate.replace('is_', '')} after "
                              f"{binding.subtask.name}: a {w.type_of(iid)} cannot be made {key}", AFFORDANCE)
+
+
+def diagnose(domain: Domain, world: AlfredWorld, steps: Sequence[Step], index: int, event: ExecutionEvent
+             ) -> tuple[str, tuple[str, ...]]:
+    """The failure category of a plan whose subtask `index` raised `event`, and the domain preconditions of that
+    subtask unmet after steps[:index] (type level). A precondition failure is a wrong order when later steps
+    establish an unmet precondition that names an object (holding(Apple)) at least as often as the rest of the
+    plan uses it up (so the plan has the steps, in the wrong order), else a missing step."""
+    if event.error == AFFORDANCE or event.kind == EFFECT_MISSING:
+        return AFFORDANCE_ERROR, ()
+    if event.error == HALLUCINATION:
+        return HALLUCINATION_ERROR, ()
+    if event.kind in (NOT_FOUND, BUDGET, BAD_STEP):
+        return event.kind, ()
+    state = initial_state(domain, world.env_objects(domain))
+    for st in steps[:index]:
+        b = bind(domain, st)
+        if not isinstance(b, str):
+            state = apply(state, b)
+    b = bind(domain, steps[index])
+    if isinstance(b, str):
+        return BAD_STEP, ()
+    missing = unmet(state, b.subtask.pre, b.values)
+    texts = tuple(("" if lit.positive else "not ") + f"{g[0]}({', '.join(g[1:])})" if len(g) > 1 else g[0]
+                  for lit in missing for g in [lit.ground(b.values)])
+    grounded = {lit.ground(b.values) for lit in missing if lit.args and lit.positive}
+    made: dict[tuple[str, ...], int] = {}
+    used: dict[tuple[str, ...], int] = {}
+    for k, later in enumerate(steps[index:]):
+        lb = bind(domain, later)
+        if isinstance(lb, str):
+            continue
+        for p in lb.subtask.post:
+            atom = p.ground(lb.values)
+            if atom in grounded:
+                if p.positive and k > 0:
+                    made[atom] = made.get(atom, 0) + 1
+                elif not p.positive:
+                    used[atom] = used.get(atom, 0) + 1
+    if any(made.get(a, 0) >= max(1, used.get(a, 0)) for a in grounded):
+        return WRONG_ORDER, texts
+    return MISSING_STEP, texts

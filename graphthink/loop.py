@@ -56,7 +56,8 @@ ABLATIONS: dict[str, LoopConfig] = {
 
 @dataclass(frozen=True)
 class Episode:
-    """One task in one world. `plan` is the initial high-level plan (from whatever planner)."""
+    """One task in one world. `plan` is the initial high-level plan (from whatever planner); an empty
+    `task_type` (a free instruction) means there is no goal to check."""
 
     id: str
     instruction: str
@@ -93,13 +94,15 @@ class Trace:
     replans: int = 0
     steps: int = 0
     reason: str = ""
+    goal_checked: bool = True  # False for a free instruction: success means the plan ran to its end
     scene_graph: dict = field(default_factory=dict)
 
     def to_json(self) -> dict:
         return {
             "episode": self.episode, "instruction": self.instruction, "config": self.config,
             "initial_plan": self.initial_plan, "final_plan": self.final_plan, "success": self.success,
-            "gc": round(self.gc, 4), "replans": self.replans, "steps": self.steps, "reason": self.reason,
+            "goal_checked": self.goal_checked, "gc": round(self.gc, 4), "replans": self.replans,
+            "steps": self.steps, "reason": self.reason,
             "subtasks": [vars(s) for s in self.subtasks], "scene_graph": self.scene_graph,
         }
 
@@ -258,12 +261,17 @@ def run_episode(domain: Domain, vocab: Vocabulary, episode: Episode, replanner: 
             on_subtask(rec)
         if reason:
             break
-    report = world.check_goal(domain.task_by_name[episode.task_type], dict(episode.task_args))
-    trace.success, trace.gc = report.success, report.gc
+    if episode.task_type:
+        report = world.check_goal(domain.task_by_name[episode.task_type], dict(episode.task_args))
+        trace.success, trace.gc = report.success, report.gc
+        reason += "" if report.success else "; goal not reached"
+    else:
+        trace.goal_checked = False
+        trace.success = reason == "plan finished"
     trace.final_plan = [s.text() for s in plan]
     trace.replans = replanner.revisions if replanner is not None else 0
     trace.steps = len(executor.trace)
-    trace.reason = reason + ("" if report.success else "; goal not reached")
+    trace.reason = reason
     trace.scene_graph = memory.to_json()
     return trace
 

@@ -37,6 +37,8 @@ from graphthink.semantics import canonical
 
 _XML = re.compile(r"^\s*<think>(?P<think>.*?)</think>\s*<answer>(?P<answer>.*?)</answer>\s*$", re.DOTALL)
 _ANSWER = re.compile(r"<answer>(?P<answer>.*?)</answer>", re.DOTALL)
+_SCAN = json.JSONDecoder().scan_once  # the C scanner behind json.loads, without its two regex passes
+_JSON_WS = " \t\n\r"
 _STEP = re.compile(r"^\s*(?P<action>[A-Za-z_]\w*)\s*\((?P<args>[^()]*)\)\s*$")
 
 COMPONENTS = ("fmt", "node", "edge", "inst")
@@ -106,7 +108,7 @@ class _Target:
 
     __slots__ = ("crit", "gt")
 
-    def __init__(self, gt: tuple, crit: tuple[tuple[str, tuple[str | None, ...]], ...]):
+    def __init__(self, gt: tuple, crit: tuple[tuple[str, tuple[tuple[int, str], ...], int], ...]):
         self.gt = gt
         self.crit = crit
 
@@ -212,7 +214,10 @@ class RewardScorer:
                     if s is not None:
                         crit.append((s.action, tuple(None if a in ("_", "*") else a for a in s.args)))
                 crit = tuple(crit)
-            target = self._targets[key] = _Target(gt, crit)
+            target = self._targets[key] = _Target(gt, tuple(
+                (action, tuple((i + 1, a) for i, a in enumerate(args) if a is not None),
+                 max((i + 1 for i, a in enumerate(args) if a is not None), default=0))
+                for action, args in crit))
         return target
 
     # ------------------------------------------------------------ hot loop
@@ -233,9 +238,12 @@ class RewardScorer:
             xml = False
         else:
             xml = True
+        answer = m.group("answer").strip(_JSON_WS)
         try:
-            data = json.loads(m.group("answer"))
-        except (ValueError, RecursionError):
+            data, end = _SCAN(answer, 0)
+        except (ValueError, StopIteration, RecursionError):
+            return (0.5 if xml else 0.0), 0.0, 0.0, 0.0
+        if end != len(answer):  # trailing text after the JSON value: json.loads rejects it too
             return (0.5 if xml else 0.0), 0.0, 0.0, 0.0
         if type(data) is not dict or "high_level" not in data:
             return (0.5 if xml else 0.0), 0.0, 0.0, 0.0
@@ -282,21 +290,26 @@ class RewardScorer:
         mode = self.inst_mode
         if canon == target.gt and mode != "critical_only":
             inst = 1.0
-        elif mode == "gt_only" or not self._covers(canon, target.crit):
+        elif mode == "gt_only" or not self._covers(infos, target.crit):
             inst = 0.0
         else:
             inst = 1.0 if mode == "critical_only" else 0.5
         return fmt, node, edge, inst
 
     @staticmethod
-    def _covers(canon: tuple, crit: tuple) -> bool:
+    def _covers(infos: list[_StepInfo], crit: tuple) -> bool:
+        """Every critical step matched by some node step of the plan (unnamed args match anything)."""
         if not crit:
             return False
-        for action, args in crit:
-            for step in canon:
-                if step[0] == action and all(a is None or (i < len(step) - 1 and step[i + 1] == a)
-                                             for i, a in enumerate(args)):
-                    break
+        for action, named, width in crit:
+            for info in infos:
+                step = info.canon
+                if step[0] == action and info.node != _BAD and len(step) > width:
+                    for i, a in named:
+                        if step[i] != a:
+                            break
+                    else:
+                        break
             else:
                 return False
         return True

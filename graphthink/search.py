@@ -24,6 +24,7 @@ from graphthink.plan import Step
 from graphthink.semantics import EnvObjects, initial_state
 
 Atom = tuple[str, ...]
+UNREACHABLE = 10**6
 StepFilter = Callable[[Step], bool]
 
 
@@ -70,11 +71,13 @@ def _candidates(domain: Domain, env_objects: EnvObjects, classes: Sequence[str],
 
 def ground_steps(domain: Domain, env_objects: EnvObjects, allowed: StepFilter | None = None,
                  prefer: Sequence[str] = ()) -> list[GroundStep]:
-    """Every step over the scene's objects (parameters range over their meta-classes' members present)."""
+    """Every step over the scene's objects (parameters range over their meta-classes' members present;
+    without `allowed`, a parameter's default is its only value when the scene has it)."""
     out: list[GroundStep] = []
     for sub in domain.subtasks:
-        pools = [[p.default] if p.default is not None and allowed is None
-                 else _candidates(domain, env_objects, p.classes, prefer) for p in sub.params]
+        pools = [_candidates(domain, env_objects, p.classes, prefer) for p in sub.params]
+        if allowed is None:  # no affordance knowledge: a parameter with a default takes it where present
+            pools = [[p.default] if p.default in pool else pool for p, pool in zip(sub.params, pools, strict=True)]
         for args in itertools.product(*pools):
             step = Step(sub.name, tuple(args))
             if allowed is not None and not allowed(step):
@@ -163,6 +166,19 @@ class SearchProblem:
         return {a: tuple(v) for a, v in out.items()}
 
     @cached_property
+    def consumers(self) -> dict[Atom, tuple[GroundStep, ...]]:
+        """Steps by positive precondition (each distinct precondition atom once)."""
+        out: dict[Atom, list[GroundStep]] = {}
+        for s in self.steps:
+            for a, _ in s.pre_pos:
+                out.setdefault(a, []).append(s)
+        return {a: tuple(v) for a, v in out.items()}
+
+    @cached_property
+    def free_steps(self) -> tuple[GroundStep, ...]:
+        return tuple(s for s in self.steps if not s.pre_pos)
+
+    @cached_property
     def goal_k(self) -> int:
         """The most goal atoms one step adds at once."""
         return max([1] + [sum(1 for g in self.goal if g.positive and g.atom in s.add) for s in self.steps])
@@ -179,7 +195,7 @@ class SearchProblem:
             atom = queue.pop()
             ach = self.achievers.get(atom, ())
             if not ach:
-                continue
+                return UNREACHABLE  # nothing can add it any more
             need = set.intersection(*({a for a, _ in s.pre_pos} for s in ach))
             for p in need:
                 if p not in marks and p not in pending and counts.get(p, 0) == 0:
@@ -215,6 +231,7 @@ def make_problem(domain: Domain, env_objects: EnvObjects, goal: Sequence[GoalAto
 class SearchResult:
     plan: tuple[Step, ...] | None
     expanded: int
+    partial: tuple[Step, ...] = ()  # beam search that fails: the best partial plan it reached
 
     @property
     def found(self) -> bool:
@@ -245,14 +262,17 @@ def shortest_plan(problem: SearchProblem, max_depth: int = 20, max_expanded: int
     return SearchResult(None, expanded)
 
 
-def astar_plan(problem: SearchProblem, max_depth: int = 20, max_expanded: int = 500_000) -> SearchResult:
+def astar_plan(problem: SearchProblem, max_depth: int = 20, max_expanded: int = 100_000) -> SearchResult:
     """A* with an admissible landmark heuristic (`SearchProblem.lower_bound`): a shortest graph-valid plan;
     ties broken first-in-first-out, i.e. by the fixed step order."""
     start = problem.start
     parent: dict[State, tuple[State, GroundStep] | None] = {start: None}
     best_g = {start: 0}
     counter = itertools.count()
-    heap = [(problem.lower_bound(start), next(counter), 0, start)]
+    h0 = problem.lower_bound(start)
+    if h0 > max_depth:
+        return SearchResult(None, 0)
+    heap = [(h0, next(counter), 0, start)]
     expanded = 0
     while heap:
         _, _, g, state = heapq.heappop(heap)
@@ -267,9 +287,12 @@ def astar_plan(problem: SearchProblem, max_depth: int = 20, max_expanded: int = 
             nxt = problem.apply(state, s)
             if g + 1 >= best_g.get(nxt, max_depth + 1):
                 continue
+            h = problem.lower_bound(nxt)
+            if g + 1 + h > max_depth:
+                continue
             best_g[nxt] = g + 1
             parent[nxt] = (state, s)
-            heapq.heappush(heap, (g + 1 + problem.lower_bound(nxt), next(counter), g + 1, nxt))
+            heapq.heappush(heap, (g + 1 + h, next(counter), g + 1, nxt))
     return SearchResult(None, expanded)
 
 
@@ -284,34 +307,53 @@ def _trace(parent: Mapping[State, tuple[State, GroundStep] | None], state: State
 
 
 def h_add(problem: SearchProblem, state: State) -> float:
-    """Additive relaxed-plan heuristic: sum over unmet goal atoms of their relaxed achievement costs."""
-    cost: dict[Atom, float] = {a: 0.0 for a, _ in state[0]}
-    changed = True
-    while changed:
-        changed = False
-        for s in problem.steps:
-            pre = [cost.get(a, float("inf")) for a, _ in s.pre_pos]
-            c = 1.0 + sum(pre)
-            if c == float("inf"):
-                continue
-            for a in s.add:
-                if a in problem.atoms and c < cost.get(a, float("inf")):
-                    cost[a] = c
-                    changed = True
+    """Additive relaxed-plan heuristic: sum over unmet goal units of their relaxed achievement costs
+    (Dijkstra-style propagation: a step fires once all its positive preconditions have a cost)."""
+    cost: dict[Atom, float] = {}
+    heap: list[tuple[float, int, Atom]] = []
+    tie = itertools.count()
+    for a, _ in state[0]:
+        cost[a] = 0.0
+        heap.append((0.0, next(tie), a))
+    waiting = {id(s): len(s.pre_pos) for s in problem.steps}
+    total = {id(s): 0.0 for s in problem.steps}
+    for s in problem.free_steps:
+        for a in s.add:
+            if a in problem.atoms and cost.get(a, float("inf")) > 1.0:
+                cost[a] = 1.0
+                heap.append((1.0, next(tie), a))
+    heapq.heapify(heap)
+    done: set[Atom] = set()
+    while heap:
+        c, _, atom = heapq.heappop(heap)
+        if atom in done:
+            continue
+        done.add(atom)
+        for s in problem.consumers.get(atom, ()):
+            key = id(s)
+            waiting[key] -= 1
+            total[key] += c
+            if waiting[key] == 0:
+                sc = 1.0 + total[key]
+                for a in s.add:
+                    if a in problem.atoms and sc < cost.get(a, float("inf")):
+                        cost[a] = sc
+                        heapq.heappush(heap, (sc, next(tie), a))
     counts = dict(state[0])
-    total = 0.0
+    out = 0.0
     for g in problem.goal:
         if g.positive:
             missing = g.count - counts.get(g.atom, 0)
             if missing > 0:
-                total += missing * max(cost.get(g.atom, float("inf")), 1.0)
+                out += missing * max(cost.get(g.atom, float("inf")), 1.0)
         elif counts.get(g.atom, 0):
-            total += 1.0
-    return total
+            out += 1.0
+    return out
 
 
 def beam_plan(problem: SearchProblem, width: int = 1, max_depth: int = 20) -> SearchResult:
-    """Stepwise expansion: keep the `width` best partial plans by h_add after every step (width 1 = greedy)."""
+    """Stepwise expansion: keep the `width` best partial plans by h_add after every step (width 1 = greedy).
+    States are never revisited, so a myopic choice can strand it; then its last best partial plan is returned."""
     beam: list[tuple[State, tuple[Step, ...]]] = [(problem.start, ())]
     if problem.unmet(problem.start) == 0:
         return SearchResult((), 0)
@@ -328,14 +370,14 @@ def beam_plan(problem: SearchProblem, width: int = 1, max_depth: int = 20) -> Se
                 seen.add(nxt)
                 if problem.unmet(nxt) == 0:
                     return SearchResult((*plan, s.step), expanded)
-                scored.append((h_add(problem, nxt), len(scored), nxt, (*plan, s.step)))
+                idle = nxt[0] == state[0]  # a pure move along the graph: no progress, one step spent
+                scored.append((h_add(problem, nxt) + idle, len(scored), nxt, (*plan, s.step)))
+        scored = [t for t in scored if t[0] != float("inf")]
         if not scored:
             break
         scored.sort(key=lambda t: (t[0], t[1]))
-        beam = [(st, pl) for h, _, st, pl in scored[:width] if h != float("inf")]
-        if not beam:
-            break
-    return SearchResult(None, expanded)
+        beam = [(st, pl) for _, _, st, pl in scored[:width]]
+    return SearchResult(None, expanded, beam[0][1])
 
 
 def reachable_atoms(domain: Domain, env_objects: EnvObjects, steps: Sequence[GroundStep]) -> frozenset[Atom]:

@@ -34,6 +34,7 @@
     (isReceptacleObject ?o - obj)                             ; true if the object can have things put inside it
     (inReceptacleObject ?innerObject - obj ?outerObject - obj) ; object ?innerObject is inside object ?outerObject
     (isReceptacleObjectFull ?o - obj)                         ; true if the receptacle object contains something
+    (inAnyReceptacleObject ?o - obj)                          ; true if the object is inside some receptacle object
     (wasInReceptacle ?o - obj ?r - receptacle)                ; object ?o was or is in receptacle ?r now or some time in the past
     (checked ?x)                                              ; whether the thing has been looked at/inside/visited
     (examined ?l - location)                                  ; TODO
@@ -171,7 +172,7 @@
 
  )
 
- ;; agent picks up object from a receptacle (a portable container takes what is inside it along)
+ ;; agent picks up object from a receptacle
  (:action PickupObject
     :parameters (?a - agent ?l - location ?o - obj ?r - receptacle)
     :precondition
@@ -182,13 +183,38 @@
             (inReceptacle ?o ?r)
             (not (holdsAny ?a))  ; agent's hands are empty.
             (or (not (openable ?r)) (opened ?r))  ; receptacle is opened if it is openable.
-            (not (exists (?outer - obj) (inReceptacleObject ?o ?outer)))  ; use PickupObjectFromReceptacleObject
+            (not (isReceptacleObject ?o))          ; portable containers: PickupReceptacleObject
+            (not (inAnyReceptacleObject ?o))       ; inside one: PickupObjectFromReceptacleObject
         )
     :effect
         (and
             (not (inReceptacle ?o ?r))
             (holds ?a ?o)
             (holdsAny ?a)
+            (not (objectAtLocation ?o ?l))
+            (increase (total-cost) 1)
+        )
+ )
+
+;; agent picks up a receptacle object (empty or full: what is inside comes along)
+ (:action PickupReceptacleObject
+    :parameters (?a - agent ?l - location ?o - obj ?r - receptacle)
+    :precondition
+        (and
+            (pickupable ?o)
+            (isReceptacleObject ?o)
+            (atLocation ?a ?l)
+            (receptacleAtLocation ?r ?l)
+            (inReceptacle ?o ?r)
+            (not (holdsAny ?a))  ; agent's hands are empty.
+            (or (not (openable ?r)) (opened ?r))  ; receptacle is opened if it is openable.
+        )
+    :effect
+        (and
+            (not (inReceptacle ?o ?r))
+            (holds ?a ?o)
+            (holdsAny ?a)
+            (holdsAnyReceptacleObject ?a)
             (not (objectAtLocation ?o ?l))
             (forall (?i - obj)
                 (when (inReceptacleObject ?i ?o)
@@ -219,14 +245,17 @@
            (not (objectAtLocation ?o ?l))
            (increase (total-cost) 1)
            (not (inReceptacleObject ?o ?outerR))
+           (not (inAnyReceptacleObject ?o))
+           (not (isReceptacleObjectFull ?outerR))
        )
 )
 
-;; agent puts down an object (a portable container brings what is inside it along)
+;; agent puts down an object
  (:action PutObject
     :parameters (?a - agent ?l - location ?o - obj ?r - receptacle ?ot - otype ?rt - rtype)
     :precondition (and
             (holds ?a ?o)
+            (not (isReceptacleObject ?o))          ; portable containers: PutReceptacleObject
             (atLocation ?a ?l)
             (receptacleAtLocation ?r ?l)
             (or (not (openable ?r)) (opened ?r))    ; receptacle is opened if it is openable
@@ -240,6 +269,30 @@
                 (objectAtLocation ?o ?l)
                 (not (holds ?a ?o))
                 (not (holdsAny ?a))
+                (increase (total-cost) 1)
+            )
+ )
+
+;; agent puts down a receptacle object (empty or full: what is inside comes along)
+ (:action PutReceptacleObject
+    :parameters (?a - agent ?l - location ?o - obj ?r - receptacle ?ot - otype ?rt - rtype)
+    :precondition (and
+            (holds ?a ?o)
+            (isReceptacleObject ?o)
+            (atLocation ?a ?l)
+            (receptacleAtLocation ?r ?l)
+            (or (not (openable ?r)) (opened ?r))    ; receptacle is opened if it is openable
+            (objectType ?o ?ot)
+            (receptacleType ?r ?rt)
+            (canContain ?rt ?ot)
+            )
+    :effect (and
+                (inReceptacle ?o ?r)
+                (wasInReceptacle ?o ?r)
+                (objectAtLocation ?o ?l)
+                (not (holds ?a ?o))
+                (not (holdsAny ?a))
+                (not (holdsAnyReceptacleObject ?a))
                 (forall (?i - obj)
                     (when (inReceptacleObject ?i ?o)
                         (and (inReceptacle ?i ?r) (objectAtLocation ?i ?l))))
@@ -254,6 +307,7 @@
            (atLocation ?a ?l)
            (objectAtLocation ?outerO ?l)
            (isReceptacleObject ?outerO)
+           (not (isReceptacleObject ?o))
            (objectType ?o ?ot)
            (objectType ?outerO ?mt)
            (canContainObject ?mt ?ot)
@@ -264,6 +318,7 @@
            )
    :effect (and
                (inReceptacleObject ?o ?outerO)
+               (inAnyReceptacleObject ?o)
                (inReceptacle ?o ?outerR)
                (not (holds ?a ?o))
                (not (holdsAny ?a))
@@ -308,7 +363,6 @@
     :effect (and
                 (increase (total-cost) 5)
                 (isHot ?o)
-                (not (isCool ?o))
             )
  )
 
@@ -327,7 +381,6 @@
     :effect (and
                 (increase (total-cost) 5)
                 (isCool ?o)
-                (not (isHot ?o))
             )
  )
 
@@ -366,6 +419,7 @@
                 (inReceptacle ?co ?r)
                 (receptacleAtLocation ?r ?l)
                 (or (not (openable ?r)) (opened ?r))
+                (not (inAnyReceptacleObject ?co))   ; inside a portable container: SliceObjectInReceptacleObject
                 (holds ?a ?ko)
             )
     :effect (and
@@ -374,16 +428,46 @@
                 (not (inReceptacle ?co ?r))
                 (not (objectAtLocation ?co ?l))
                 (forall (?s - obj)
-                    (when (sliceOf ?s ?co)
-                        (and (inReceptacle ?s ?r) (objectAtLocation ?s ?l))))
+                    (and
+                        (when (sliceOf ?s ?co) (and (inReceptacle ?s ?r) (objectAtLocation ?s ?l)))
+                        (when (and (sliceOf ?s ?co) (isHot ?co)) (isHot ?s))
+                        (when (and (sliceOf ?s ?co) (isCool ?co)) (isCool ?s))
+                        (when (and (sliceOf ?s ?co) (isClean ?co)) (isClean ?s))))
+            )
+ )
+
+;; agent slices an object standing in a portable container ?m; the slices stay in ?m
+ (:action SliceObjectInReceptacleObject
+    :parameters (?a - agent ?l - location ?co - obj ?ko - obj ?m - obj ?r - receptacle)
+    :precondition
+            (and
+                (sliceable ?co)
+                (or
+                    (objectType ?ko KnifeType)
+                    (objectType ?ko ButterKnifeType)
+                )
+                (atLocation ?a ?l)
+                (objectAtLocation ?co ?l)
+                (inReceptacleObject ?co ?m)
+                (inReceptacle ?co ?r)
+                (receptacleAtLocation ?r ?l)
+                (or (not (openable ?r)) (opened ?r))
+                (holds ?a ?ko)
+            )
+    :effect (and
+                (increase (total-cost) 5)
+                (isSliced ?co)
+                (not (inReceptacle ?co ?r))
+                (not (objectAtLocation ?co ?l))
+                (not (inReceptacleObject ?co ?m))
+                (not (inAnyReceptacleObject ?co))
                 (forall (?s - obj)
-                    (when (and (sliceOf ?s ?co) (isHot ?co)) (isHot ?s)))
-                (forall (?s - obj)
-                    (when (and (sliceOf ?s ?co) (isCool ?co)) (isCool ?s)))
-                (forall (?s - obj)
-                    (when (and (sliceOf ?s ?co) (isClean ?co)) (isClean ?s)))
-                (forall (?s - obj ?m - obj)
-                    (when (and (sliceOf ?s ?co) (inReceptacleObject ?co ?m)) (inReceptacleObject ?s ?m)))
+                    (and
+                        (when (sliceOf ?s ?co) (and (inReceptacle ?s ?r) (objectAtLocation ?s ?l)
+                                                    (inReceptacleObject ?s ?m) (inAnyReceptacleObject ?s)))
+                        (when (and (sliceOf ?s ?co) (isHot ?co)) (isHot ?s))
+                        (when (and (sliceOf ?s ?co) (isCool ?co)) (isCool ?s))
+                        (when (and (sliceOf ?s ?co) (isClean ?co)) (isClean ?s))))
             )
  )
 

@@ -25,6 +25,7 @@ def register(subparsers) -> None:
     p.add_argument("--backend", default="transformers", help="'transformers' or an OpenAI-compatible base URL")
     p.add_argument("--model", default=None, help="local HF model dir (default: bundled SmolLM2-135M-Instruct)")
     p.add_argument("--examples", default=None, help="training JSONL for few_shot/rag examples")
+    p.add_argument("--retriever", choices=("bm25", "embedding"), default="bm25", help="rag retrieval")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object {plan, valid, errors, iterations, seconds}")
     p.set_defaults(run=run)
@@ -43,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     backend = make_backend(args.backend, args.model)
     planner = Planner(domain, backend, strategy=args.strategy, constrained=args.constrained,
                       verify=not args.no_verify, max_iterations=args.max_iterations,
-                      max_new_tokens=args.max_new_tokens, examples=examples)
+                      max_new_tokens=args.max_new_tokens, examples=examples, retriever=args.retriever)
     result = planner.plan(args.instruction, env)
     if args.json:
         print(json.dumps(result.to_json()))

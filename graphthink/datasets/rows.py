@@ -54,6 +54,7 @@ def write_rows(path: str | Path, rows: Iterable[Row]) -> int:
             for row in rows:
                 f.write(row.model_dump_json() + "\n")
                 n += 1
+        os.chmod(tmp, 0o644)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 from compiler.ir import Domain, TaskType
 from graphthink.envs.alfred import ACTIONS, AlfredWorld
-from graphthink.executor import Executor, ExecutionResult
+from graphthink.executor import ExecutionResult, Executor
 from graphthink.plan import Step
 from graphthink.search import GoalAtom
 from graphthink.semantics import EnvObjects, apply, bind, initial_state, unmet

@@ -1,8 +1,9 @@
 """Perception of the symbolic ALFRED world (graphthink.envs.alfred) as scene-graph observations.
 
 Positions: a receptacle's centre is the (x, z) in its AI2-THOR objectId from alfworld's layout
-("Cabinet|+00.68|+00.50|-02.20" -> (0.68, -2.20)); an object lies at its receptacle's centre; receptacles the
-layout gives no id coordinates for have no position (no relation capture from them, as from an extreme view).
+("Cabinet|+00.68|+00.50|-02.20" -> (0.68, -2.20)); an object lies at its receptacle's centre. Receptacles the
+layout gives no coordinates for (appliances placed next to a counter) and devices stand one metre ahead of
+their location's layout pose, which alfworld chose to look at them.
 The agent stands at its location's layout pose (x, z). The world keeps no agent heading, so it is derived
 from the navigation direction: after going to a target the agent faces that target; otherwise it faces the
 layout pose's rotation. Re-observation (conflict correction) is a fresh look at the current location: the
@@ -11,24 +12,30 @@ world's perception noise is re-sampled.
 
 from __future__ import annotations
 
+import math
+
 from graphthink.envs.alfred import AlfredWorld
 from graphthink.envs.alfred import Observation as WorldObservation
 from graphthink.memory.memory import Observation, Sighting
 from graphthink.memory.view import Pose, bearing
 
 
-def receptacle_position(world: AlfredWorld, rid: str) -> tuple[float, float] | None:
+def _ahead(world: AlfredWorld, location: int) -> tuple[float, float]:
+    """One metre straight ahead of a location's layout pose (what the pose was chosen to look at)."""
+    x, z, rot, _ = world.plan.poses[location]
+    return (x + math.sin(math.radians(rot)), z + math.cos(math.radians(rot)))
+
+
+def receptacle_position(world: AlfredWorld, rid: str) -> tuple[float, float]:
+    """The (x, z) centre of a receptacle or device (see the module doc for those without coordinates)."""
     rec = world.receptacles.get(rid)
     if rec is None:
-        dev = world.devices.get(rid)
-        return None if dev is None else world.plan.poses[dev.location][:2]
+        return _ahead(world, world.devices[rid].location)
     parts = rec.source_id.split("|")
-    if len(parts) < 4:
-        return None
     try:
         return (float(parts[1]), float(parts[3]))
-    except ValueError:
-        return None
+    except (IndexError, ValueError):
+        return _ahead(world, rec.location)
 
 
 class WorldPerception:
@@ -40,8 +47,12 @@ class WorldPerception:
 
     def pose(self) -> Pose:
         x, z, rot, _ = self.world.plan.poses[self.world.location]
-        target = receptacle_position(self.world, self.facing) if self.facing else None
-        if target is not None and self.world.location_of(self.facing) == self.world.location:
+        w = self.world
+        facing = self.facing
+        if facing in w.objects:  # went to an object: face the receptacle it lies in
+            facing = next((a for a in w.ancestors(facing) if a in w.receptacles), None)
+        if facing and w.location_of(facing) == w.location:
+            target = receptacle_position(w, facing)
             return Pose(x, z, bearing((x, z), target) if (x, z) != target else float(rot))
         return Pose(x, z, float(rot))
 
@@ -60,7 +71,7 @@ class WorldPerception:
             host = s.parent
             while host in parents:  # inside a bowl: the bowl's receptacle gives the position
                 host = parents[host]
-            pos = receptacle_position(w, host) if host else None
+            pos = receptacle_position(w, host) if host in w.receptacles else None
             rtype = w.type_of(s.parent) if s.parent else None
             sightings.append(Sighting(s.id, s.type, pos, s.parent, rtype, attrs=_flags(w, s.id)))
         covered = tuple(r for r in obs.receptacles if r not in obs.closed)

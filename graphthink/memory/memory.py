@@ -18,7 +18,8 @@ from graphthink.memory.view import Pose, in_forward_view
 from graphthink.memory.vocab import KeyObjects, Vocabulary
 
 MAX_NODES = 20
-INSIDE_TYPES = frozenset({"SinkBasin", "BathtubBasin", "GarbageCan", "LaundryHamper", "Bowl", "Cup", "Mug", "Pot", "Pan"})
+INSIDE_TYPES = frozenset({"SinkBasin", "BathtubBasin", "GarbageCan", "LaundryHamper", "Bowl", "Cup", "Mug", "Pot",
+                          "Pan"})
 
 
 @dataclass(frozen=True)
@@ -66,7 +67,7 @@ class SceneGraphMemory:
 
     def is_search_candidate(self, type_name: str) -> bool:
         """An openable receptacle that may hide a key object (kept so the replanner can search inside)."""
-        return type_name in self.vocab.openable and any(
+        return type_name in self.vocab.closable and any(
             self.vocab.can_hold(type_name, k) for k in self.keys.types if k in self.vocab.portable)
 
     def relation_for(self, receptacle_type: str) -> str:
@@ -224,10 +225,12 @@ class SceneGraphMemory:
         return None
 
     def closed_containers(self, able_to_hold: str | None = None) -> list[str]:
-        """Types of openable receptacles in the graph that are not open now and never were opened."""
+        """Types of closed receptacles in the graph not searched yet (that may hold `able_to_hold`): types with
+        fewer instances first (one OpenObject covers them), then the most recently seen."""
         out = []
-        for node in sorted(self.graph.nodes.values(), key=lambda n: (-n.last_seen, n.id)):
-            if node.type in self.vocab.openable and not node.attrs.get("opened") and not node.attrs.get("searched") \
+        count = {t: len(self.graph.of_type(t)) for t in self.graph.types()}
+        for node in sorted(self.graph.nodes.values(), key=lambda n: (count[n.type], -n.last_seen, n.id)):
+            if node.type in self.vocab.closable and not node.attrs.get("opened") and not node.attrs.get("searched") \
                     and (able_to_hold is None or self.vocab.can_hold(node.type, able_to_hold)) \
                     and node.type not in out:
                 out.append(node.type)

@@ -78,6 +78,11 @@ class Vocabulary:
         return frozenset(self.classes.get("openable", ()))
 
     @cached_property
+    def closable(self) -> frozenset[str]:
+        """Fixed receptacles that can be closed and so hide what is inside (portable boxes are left open)."""
+        return self.openable - self.portable
+
+    @cached_property
     def all_types(self) -> frozenset[str]:
         return frozenset(x for m in self.domain.metaclasses for x in m.members) | self.receptacles
 
@@ -158,11 +163,12 @@ class Vocabulary:
             kept = {t for t in out if t in scene}
             for p in sub.params:  # a default absent from the scene: any present member of that class
                 if p.default and p.default not in scene:
-                    kept |= {m for c in p.classes for m in self.members(c) if m in scene and m in self._alternatives(p.default)}
+                    alts = self.alternatives(p.default)
+                    kept |= {m for c in p.classes for m in self.members(c) if m in scene and m in alts}
             out = kept
         return out
 
-    def _alternatives(self, default: str) -> frozenset[str]:
+    def alternatives(self, default: str) -> frozenset[str]:
         """Types that serve the same purpose as a spec default (FloorLamp for DeskLamp), from spec_targets."""
         for group in self.classes.get("spec_targets", {}).values():
             if default in group:

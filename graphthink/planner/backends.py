@@ -26,6 +26,17 @@ from typing import Protocol, Union
 
 Prompt = Union[str, list]  # noqa: UP007 - runtime alias
 STOP_TEXT = "</answer>"
+CONTRACT_PREFIX = "<think>"
+
+
+def finished(text: str, contract_prefix: str | None) -> bool:
+    """Stop generating: the answer is closed, or the text can no longer begin with `contract_prefix` (such an
+    output fails parsing whatever follows, so the rest would be wasted compute)."""
+    if STOP_TEXT in text:
+        return True
+    head = text.lstrip()
+    return bool(contract_prefix and head) and not (head.startswith(contract_prefix) or
+                                                   contract_prefix.startswith(head))
 
 
 class BackendError(RuntimeError):
@@ -42,6 +53,12 @@ class GenStats:
     prompt_tokens: int
     cached_prompt_tokens: int
     seconds: float
+    prefill_seconds: float = 0.0
+
+    @property
+    def decode_tokens_per_second(self) -> float:
+        dt = self.seconds - self.prefill_seconds
+        return self.new_tokens / dt if dt > 0 else 0.0
 
 
 class Backend(Protocol):
@@ -140,7 +157,7 @@ class TransformersBackend:
     name = "transformers"
 
     def __init__(self, model: str | None = None, threads: int | None = 1, jump_forward: bool = True,
-                 seed: int = 0, grammar_cache: int = 64):
+                 seed: int = 0, grammar_cache: int = 64, contract_prefix: str | None = CONTRACT_PREFIX):
         import torch
 
         from graphthink.models import load_causal_lm
@@ -149,6 +166,7 @@ class TransformersBackend:
         self.model, self.tok = load_causal_lm(model, threads=threads)
         self.model_name = model or "smollm2-135m-instruct"
         self.jump_forward = jump_forward
+        self.contract_prefix = contract_prefix
         self.generator = torch.Generator().manual_seed(seed)
         stop = {self.tok.eos_token_id, self.tok.convert_tokens_to_ids("<|im_end|>")}
         self.stop_ids = {s for s in stop if isinstance(s, int) and s >= 0}
@@ -227,9 +245,9 @@ class TransformersBackend:
             bitmask = xgr.allocate_token_bitmask(1, self._vocab)
         out: list[int] = []
         forced = passes = 0
-        text_tail = ""
         with torch.no_grad():
             logits, cache, cached = self._prefill(ids)
+            t_prefill = time.perf_counter() - t0
             passes += 1
             while len(out) < max_new_tokens:
                 if matcher is not None:
@@ -256,13 +274,12 @@ class TransformersBackend:
                     matcher.accept_token(nxt)
                     if matcher.is_terminated():
                         break
-                else:
-                    text_tail = (text_tail + self.tok.decode([nxt]))[-32:]
-                    if STOP_TEXT in text_tail:
-                        break
+                elif finished(self.tok.decode(out, skip_special_tokens=True), self.contract_prefix):
+                    break
                 logits, cache = self._forward([nxt], cache)
                 passes += 1
-        self.last_stats.append(GenStats(len(out), forced, passes, len(ids), cached, time.perf_counter() - t0))
+        self.last_stats.append(GenStats(len(out), forced, passes, len(ids), cached, time.perf_counter() - t0,
+                                        t_prefill))
         return self.tok.decode(out, skip_special_tokens=True)
 
     def _generate_batch(self, prompts: Sequence[Prompt], max_new_tokens: int, temperature: float) -> list[str]:
@@ -278,7 +295,8 @@ class TransformersBackend:
         if temperature > 0:
             kwargs["temperature"] = temperature
         with torch.no_grad():
-            gen = self.model.generate(input_ids=input_ids, attention_mask=mask, **kwargs)
+            gen = self.model.generate(input_ids=input_ids, attention_mask=mask,
+                                      stopping_criteria=self._criteria(width), **kwargs)
         texts = []
         dt = (time.perf_counter() - t0) / len(prompts)
         for row, e in zip(gen[:, width:], encoded, strict=False):
@@ -288,6 +306,19 @@ class TransformersBackend:
             texts.append(text[: cut + len(STOP_TEXT)] if cut >= 0 else text)
             self.last_stats.append(GenStats(len(toks), 0, 0, len(e), 0, dt))
         return texts
+
+    def _criteria(self, width: int):
+        from transformers import StoppingCriteria, StoppingCriteriaList
+
+        backend = self
+
+        class Contract(StoppingCriteria):
+            def __call__(self, input_ids, scores, **kwargs):
+                rows = input_ids[:, width:].tolist()
+                return backend.torch.tensor([finished(backend.tok.decode(r, skip_special_tokens=True),
+                                                      backend.contract_prefix) for r in rows])
+
+        return StoppingCriteriaList([Contract()])
 
     def generate(self, prompts, max_new_tokens=256, *, temperature=0.0, constraint=None):
         if len(prompts) > 1 and constraint is None:

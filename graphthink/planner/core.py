@@ -66,14 +66,15 @@ class Planner:
 
     def __init__(self, domain: Domain, backend: Backend, strategy: str = "task_graph", constrained: bool = False,
                  verify: bool = True, max_iterations: int = 3, max_new_tokens: int = 192, temperature: float = 0.0,
-                 think: str | None = None, max_steps: int = 16, examples: Sequence[Example] | None = None, k: int = 3):
+                 think: str | None = None, max_steps: int = 16, examples: Sequence[Example] | None = None, k: int = 3,
+                 retriever: str = "bm25"):
         if max_iterations < 1:
             raise ValueError("max_iterations must be at least 1")
         self.domain, self.backend = domain, backend
-        self.prompts = PromptBuilder(domain, strategy, examples, k)
+        self.prompts = PromptBuilder(domain, strategy, examples, k, retriever=retriever)
         self.strategy, self.constrained, self.verify = strategy, constrained, verify
         self.max_iterations, self.max_new_tokens, self.temperature = max_iterations, max_new_tokens, temperature
-        self.think = think or ("max:400" if strategy == "cot" else "empty")
+        self.think = think or ("max:200" if strategy == "cot" else "empty")
         self.max_steps = max_steps
 
     def grammar(self, env_objects: Mapping[str, Iterable[str]]) -> str:
@@ -81,23 +82,44 @@ class Planner:
 
     def plan(self, instruction: str, env_objects: Mapping[str, Iterable[str]],
              extra_state: Iterable[tuple[str, ...]] = ()) -> PlanResult:
-        t0 = time.perf_counter()
-        env = {c: list(v) for c, v in env_objects.items()}
+        return self.plan_many([(instruction, env_objects)], extra_state=extra_state)[0]
+
+    def plan_many(self, tasks: Sequence[tuple[str, Mapping[str, Iterable[str]]]], batch_size: int = 1,
+                  extra_state: Iterable[tuple[str, ...]] = ()) -> list[PlanResult]:
+        """Plan several (instruction, env_objects) tasks; the loop runs in lock-step so that unconstrained
+        generations of up to `batch_size` tasks share one batched backend call."""
         extra = tuple(extra_state)
-        base = self.prompts.build(instruction, env)
-        constraint = self.grammar(env) if self.constrained else None
-        prompt = base
-        attempts: list[Attempt] = []
+        envs = [{c: list(v) for c, v in env.items()} for _, env in tasks]
+        bases = [self.prompts.build(instr, env) for (instr, _), env in zip(tasks, envs, strict=True)]
+        constraints = [self.grammar(env) if self.constrained else None for env in envs]
+        prompts = list(bases)
+        attempts: list[list[Attempt]] = [[] for _ in tasks]
+        spent = [0.0] * len(tasks)
+        pending = list(range(len(tasks)))
         for _ in range(self.max_iterations if self.verify else 1):
-            t1 = time.perf_counter()
-            output = self.backend.generate([prompt], self.max_new_tokens, temperature=self.temperature,
-                                           constraint=constraint)[0]
-            output = output if isinstance(output, str) else str(output)
-            ver = verify_completion(self.domain, parse_completion(output), env, extra)
-            attempts.append(Attempt(len(prompt), output, ver, time.perf_counter() - t1))
-            if ver.valid:
+            groups = [[i] for i in pending] if self.constrained or batch_size <= 1 else \
+                [pending[j:j + batch_size] for j in range(0, len(pending), batch_size)]
+            for group in groups:
+                t1 = time.perf_counter()
+                outputs = self.backend.generate([prompts[i] for i in group], self.max_new_tokens,
+                                                temperature=self.temperature, constraint=constraints[group[0]])
+                dt = (time.perf_counter() - t1) / len(group)
+                for i, output in zip(group, outputs, strict=True):
+                    output = output if isinstance(output, str) else str(output)
+                    t2 = time.perf_counter()
+                    ver = verify_completion(self.domain, parse_completion(output), envs[i], extra)
+                    took = dt + time.perf_counter() - t2
+                    spent[i] += took
+                    attempts[i].append(Attempt(len(prompts[i]), output, ver, took))
+                    if not ver.valid:
+                        prompts[i] = self.prompts.correct(bases[i], output, ver.feedback())
+            pending = [i for i in pending if not attempts[i][-1].verification.valid]
+            if not pending:
                 break
-            prompt = self.prompts.correct(base, output, ver.feedback())
-        best = max(reversed(attempts), key=lambda a: _score(a.verification))
-        return PlanResult(list(best.verification.steps), best.verification.valid, list(best.verification.errors),
-                          len(attempts), time.perf_counter() - t0, [a.output for a in attempts], tuple(attempts))
+        results = []
+        for i, tries in enumerate(attempts):
+            best = max(reversed(tries), key=lambda a: _score(a.verification))
+            v = best.verification
+            results.append(PlanResult(list(v.steps), v.valid, list(v.errors), len(tries), spent[i],
+                                      [a.output for a in tries], tuple(tries)))
+        return results

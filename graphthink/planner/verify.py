@@ -77,6 +77,19 @@ def _gloss(domain: Domain, lit: Literal, values: Mapping[str, str]) -> str:
     return text if lit.positive else f"not ({text})"
 
 
+def _match(post: Literal, atom: tuple[str, ...]) -> dict[str, str] | None:
+    """Parameter values under which the effect `post` grounds to `atom` (None if it cannot)."""
+    binding: dict[str, str] = {}
+    for t, a in zip(post.args, atom[1:], strict=True):
+        if t.kind != "param":
+            if t.ground({}) != a:
+                return None
+        elif not a.endswith(t.suffix) or binding.setdefault(t.value, a[: len(a) - len(t.suffix)]) != \
+                a[: len(a) - len(t.suffix)]:
+            return None
+    return binding
+
+
 def _establishers(domain: Domain, lit: Literal, values: Mapping[str, str]) -> list[str]:
     """Ground steps whose effects make `lit` true (for the feedback's fix)."""
     atom = lit.ground(dict(values))
@@ -85,14 +98,8 @@ def _establishers(domain: Domain, lit: Literal, values: Mapping[str, str]) -> li
         for post in sub.post:
             if post.predicate != lit.predicate or post.positive != lit.positive or len(post.args) != len(lit.args):
                 continue
-            binding: dict[str, str] = {}
-            for t, a in zip(post.args, atom[1:], strict=False):
-                if t.kind != "param" and t.ground({}) != a or t.suffix and not a.endswith(t.suffix):
-                    binding = {"": ""}
-                    break
-                if t.kind == "param":
-                    binding[t.value] = a[: len(a) - len(t.suffix)]
-            if "" in binding:
+            binding = _match(post, atom)
+            if binding is None:
                 continue
             members = {p.name: {m for c in p.classes for m in domain.metaclass_by_name[c].members}
                        for p in sub.params}

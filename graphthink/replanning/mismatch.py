@@ -22,7 +22,7 @@ from __future__ import annotations
 import random
 import re
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from compiler.ir import TaskType
 from graphthink.datasets.scene import Scene, scene
@@ -125,31 +125,46 @@ def _swapped(plan: list[Step], old: str, new: str) -> tuple[Step, ...]:
     return tuple(Step(s.action, tuple(new if a == old else a for a in s.args)) for s in plan)
 
 
-def _words_cases(category: str, rng: random.Random, domain_tasks: dict[str, TaskType]) -> Iterator[Episode]:
-    for seed in range(3):
+def _words_cases(category: str, family: str, rng: random.Random,
+                 domain_tasks: dict[str, TaskType]) -> Iterator[Episode]:
+    members = FAMILIES[family]
+    for seed in range(12):
         for fp in floor_plans():
             sc = scene(str(DEFAULT_DOMAIN), fp)
             present = {n for ns in sc.env_objects.values() for n in ns}
-            for family, members in FAMILIES.items():
-                for real in (m for m in members if m in present):
-                    if category == "absent":
-                        wrong = next((m for m in members if m not in present), None)
-                    else:
-                        wrong = "CounterTop" if family == "table" and "CounterTop" in present else None
-                    if wrong is None:
-                        continue
-                    if family == "lamp":
-                        task, fixed = domain_tasks["look_at_obj_in_light"], {"s": real}
-                    else:
-                        task, fixed = domain_tasks[rng.choice(PLACE_TASKS)], {"r": real}
-                    d = _draft(task, fixed, fp, seed, rng)
-                    if d is None or not _solvable(d):
-                        continue
-                    ep = _episode(category, d, rng, _swapped(d.plan, real, wrong))
-                    text = _family_word(ep.instruction, real, family)
-                    if text is not None:
-                        yield Episode(ep.id, text, ep.floor_plan, ep.seed, ep.task_type, ep.task_args, ep.plan,
-                                      None, category)
+            here = [m for m in members if m in present]
+            if len(here) != 1:  # the family word must name exactly one thing in this scene
+                continue
+            real = here[0]
+            if category == "absent":
+                wrong = next((m for m in members if m not in present), None)
+            else:
+                wrong = "CounterTop" if family == "table" and "CounterTop" in present else None
+            if wrong is None:
+                continue
+            if family == "lamp":
+                task, fixed = domain_tasks["look_at_obj_in_light"], {"s": real}
+            else:
+                task, fixed = domain_tasks[rng.choice(PLACE_TASKS)], {"r": real}
+            d = _draft(task, fixed, fp, seed, rng)
+            if d is None or not _solvable(d):
+                continue
+            ep = _episode(category, d, rng, _swapped(d.plan, real, wrong))
+            text = _family_word(ep.instruction, real, family)
+            if text is not None:
+                yield replace(ep, instruction=text)
+
+
+def _interleave(*gens: Iterator[Episode]) -> Iterator[Episode]:
+    """Alternate between generators (balanced families) until all are exhausted."""
+    live = list(gens)
+    while live:
+        for g in list(live):
+            item = next(g, None)
+            if item is None:
+                live.remove(g)
+            else:
+                yield item
 
 
 def _noise(rng: random.Random, domain_tasks: dict[str, TaskType]) -> Iterator[Episode]:
@@ -160,9 +175,7 @@ def _noise(rng: random.Random, domain_tasks: dict[str, TaskType]) -> Iterator[Ep
             d = _draft(task, {}, fp, seed, rng)
             noise = PerceptionNoise(NOISE[0], NOISE[1], seed)
             if d is not None and _solvable(d):
-                ep = _episode("noise", d, rng, d.plan)
-                yield Episode(ep.id, ep.instruction, ep.floor_plan, ep.seed, ep.task_type, ep.task_args, ep.plan,
-                              noise, "noise")
+                yield replace(_episode("noise", d, rng, d.plan), noise=noise)
 
 
 def _episode(category: str, d: _Draft, rng: random.Random, plan) -> Episode:
@@ -171,15 +184,28 @@ def _episode(category: str, d: _Draft, rng: random.Random, plan) -> Episode:
                    d.floor_plan, d.seed, d.task.name, dict(d.args), tuple(plan), None, category)
 
 
-def mismatch_tasks(per_category: int = 60, seed: int = 0) -> list[Episode]:
+def find_task(task_id: str, per_category: int = 60) -> Episode | None:
+    """The task with this id in the benchmark set (only its category is generated)."""
+    category = task_id.split("-", 1)[0]
+    if category not in CATEGORIES:
+        return None
+    return next((e for e in mismatch_tasks(per_category, categories=(category,)) if e.id == task_id), None)
+
+
+def mismatch_tasks(per_category: int = 60, seed: int = 0,
+                   categories: tuple[str, ...] = CATEGORIES) -> list[Episode]:
     """`per_category` tasks of each category (deterministic for a seed), ids unique."""
     domain = scene(str(DEFAULT_DOMAIN), floor_plans()[0]).domain
     tasks = dict(domain.task_by_name)
     out: list[Episode] = []
-    for category in CATEGORIES:
+    for category in categories:
         rng = random.Random(f"{seed}|{category}")
-        gen = {"hidden": lambda: _hidden(rng, tasks), "noise": lambda: _noise(rng, tasks)}.get(
-            category, lambda: _words_cases(category, rng, tasks))()
+        if category == "hidden":
+            gen = _hidden(rng, tasks)
+        elif category == "noise":
+            gen = _noise(rng, tasks)
+        else:
+            gen = _interleave(*(_words_cases(category, f, rng, tasks) for f in FAMILIES))
         seen: set[str] = set()
         for ep in gen:
             if ep.id in seen:

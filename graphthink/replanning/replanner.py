@@ -14,6 +14,7 @@ Decision procedure (the `source` of each logged decision says which part made th
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+
 from compiler.ir import Domain
 from graphthink.memory.memory import SceneGraphMemory
 from graphthink.plan import Step

@@ -92,7 +92,7 @@ def _on_error(ctx: RuleContext) -> Repair:
 def _search(ctx: RuleContext, target: str) -> Repair:
     vocab, mem = ctx.memory.vocab, ctx.memory
     known = mem.closed_containers(able_to_hold=target)
-    others = sorted(t for t in ctx.scene_types if t in vocab.openable and vocab.can_hold(t, target))
+    others = sorted(t for t in ctx.scene_types if t in vocab.closable and vocab.can_hold(t, target))
     held = _held(ctx)
     for box in dict.fromkeys([*known, *others]):
         if box in ctx.state.searched:
@@ -139,7 +139,7 @@ def alternatives(ctx: RuleContext, name: str, holding: str | None = None) -> lis
     scene graph holds, then those the instruction mentions, then the rest."""
     vocab = ctx.memory.vocab
     same = {t for types in vocab.phrases.values() if name in types for t in types}
-    same |= vocab._alternatives(name)
+    same |= vocab.alternatives(name)
     cands = [t for t in sorted(same - {name}) if t in ctx.scene_types
              and (holding is None or vocab.can_hold(t, holding))]
     in_graph = ctx.memory.graph.types()

@@ -75,15 +75,17 @@ def make_row(domain: Domain, task: TaskType, args: dict[str, str], env: dict[str
             "env_objects": env, "gt_plan": gt, "critical": crit}
 
 
-def generate(domain: Domain, per_scene: int = 7, per_unseen_scene: int = 14,
-             seed: int = 0) -> dict[str, list[dict[str, Any]]]:
+def generate(domain: Domain, per_scene: int = 7, per_unseen_scene: int = 14, seed: int = 0,
+             only: set[int] | None = None) -> dict[str, list[dict[str, Any]]]:
     """{'train': rows, 'valid_unseen': rows}: per scene up to `per_scene` tasks (`per_unseen_scene` in the
-    unseen scenes), task types in a shuffled round-robin."""
+    unseen scenes), task types in a shuffled round-robin; `only` restricts the floor plans."""
     facts = json.loads(CLASSES_FILE.read_text())
     sliceable = set(facts["affordances"]["Sliceable"])
     rng = random.Random(seed)
     out: dict[str, list[dict[str, Any]]] = {"train": [], "valid_unseen": []}
     for scene, present in scenes().items():
+        if only is not None and scene not in only:
+            continue
         env = env_objects(domain, present, sliceable)
         split = "valid_unseen" if scene in UNSEEN_SCENES else "train"
         quota = per_unseen_scene if split == "valid_unseen" else per_scene

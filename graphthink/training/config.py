@@ -20,6 +20,8 @@ class LoraSettings(BaseModel):
     alpha: int = 32
     dropout: float = 0.05
     target_modules: list[str] | str = "all-linear"
+    layers: list[int] | None = None  # adapt only these decoder layers (peft layers_to_transform); None: all.
+    # On a CPU, adapting only the top layers keeps the backward pass out of the lower ones.
 
 
 class TrainConfig(BaseModel):

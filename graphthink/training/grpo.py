@@ -112,7 +112,8 @@ def train(domain: Domain, dataset: str | Path, config: TrainConfig, output: str 
         from peft import LoraConfig
 
         peft_config = LoraConfig(r=config.lora.r, lora_alpha=config.lora.alpha, lora_dropout=config.lora.dropout,
-                                 target_modules=config.lora.target_modules, task_type="CAUSAL_LM")
+                                 target_modules=config.lora.target_modules, task_type="CAUSAL_LM",
+                                 layers_to_transform=config.lora.layers)
 
     grpo_args = {**GRPO_DEFAULTS, **config.grpo, "output_dir": str(ckpt_dir), "seed": config.seed}
     args = GRPOConfig(**grpo_args)

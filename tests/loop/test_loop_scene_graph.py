@@ -78,8 +78,15 @@ def test_task_relevance_filter(vocab):
     assert Triple("Apple|1", "on", "CounterTop|1") in mem.graph
 
 
+TABLE = "Put an apple on the dining table"
+
+
+def on_table(oid: str = "Apple|1") -> Sighting:
+    return apple_on("DiningTable|1", "DiningTable")
+
+
 def test_conflict_second_look_confirms_new(vocab):
-    mem = build_memory(vocab, "Put an apple on the dining table", reobserve=lambda oid: apple_on("DiningTable|1", "DiningTable"))
+    mem = build_memory(vocab, TABLE, reobserve=on_table)
     mem.observe(Observation(FACING_NORTH, (apple_on("CounterTop|1"),)))
     mem.observe(Observation(FACING_NORTH, (apple_on("DiningTable|1", "DiningTable"),)))
     assert mem.graph.location("Apple|1") == Triple("Apple|1", "on", "DiningTable|1")
@@ -87,7 +94,7 @@ def test_conflict_second_look_confirms_new(vocab):
 
 
 def test_conflict_second_look_confirms_old(vocab):
-    mem = build_memory(vocab, "Put an apple on the dining table", reobserve=lambda oid: apple_on("CounterTop|1"))
+    mem = build_memory(vocab, TABLE, reobserve=lambda oid: apple_on("CounterTop|1"))
     mem.observe(Observation(FACING_NORTH, (apple_on("CounterTop|1"),)))
     mem.observe(Observation(FACING_NORTH, (apple_on("DiningTable|1", "DiningTable"),)))
     assert mem.graph.location("Apple|1") == Triple("Apple|1", "on", "CounterTop|1")
@@ -95,19 +102,18 @@ def test_conflict_second_look_confirms_old(vocab):
 
 
 def test_conflict_unsettled_drops_both(vocab):
-    mem = build_memory(vocab, "Put an apple on the dining table", reobserve=lambda oid: None)
+    mem = build_memory(vocab, TABLE, reobserve=lambda oid: None)
     mem.observe(Observation(FACING_NORTH, (apple_on("CounterTop|1"),)))
     mem.observe(Observation(FACING_NORTH, (apple_on("DiningTable|1", "DiningTable"),)))
     assert mem.graph.location("Apple|1") is None
 
 
 def test_interaction_is_authoritative_over_one_noisy_look(vocab):
-    mem = build_memory(vocab, "Put an apple on the dining table", reobserve=lambda oid: apple_on("DiningTable|1", "DiningTable"))
+    mem = SceneGraphMemory(vocab, vocab.key_objects(TABLE), reobserve=on_table)
     mem.interact("PutObject", "Apple|1", "Apple", "DiningTable|1", "DiningTable")
-    mem2_look = SceneGraphMemory(vocab, mem.keys, reobserve=lambda oid: apple_on("DiningTable|1", "DiningTable"))
-    mem2_look.interact("PutObject", "Apple|1", "Apple", "DiningTable|1", "DiningTable")
-    mem2_look.observe(Observation(FACING_NORTH, (apple_on("CounterTop|1"),)))  # one wrong look: refused
-    assert mem2_look.graph.location("Apple|1") == Triple("Apple|1", "on", "DiningTable|1")
+    mem.observe(Observation(FACING_NORTH, (apple_on("CounterTop|1"),)))  # one wrong look, the second disagrees
+    assert mem.graph.location("Apple|1") == Triple("Apple|1", "on", "DiningTable|1")
+    assert any("second look confirmed" in why for _, why in mem.rejected)
 
 
 def test_interactions_replace_outdated_relations(vocab):
@@ -149,3 +155,31 @@ def test_prompt_lines_use_readable_names(vocab):
     assert "(Apple_1, on, CounterTop_1)" in mem.lines()
     assert "Fridge_1: opened=False" in mem.lines()
     assert mem.closed_containers("Apple") == ["Fridge"]
+
+
+def test_world_perception_positions_and_derived_heading():
+    from graphthink.envs.alfred import Action, AlfredWorld
+    from graphthink.memory.alfred import WorldPerception, receptacle_position
+
+    world = AlfredWorld.from_floor_plan("FloorPlan1", 0)
+    assert receptacle_position(world, "Cabinet|1") == pytest.approx((0.68, -2.20))
+    perception = WorldPerception(world)
+    world.step(Action("GotoLocation", "Fridge|1"))
+    perception.facing = "Fridge|1"
+    pose = perception.pose()
+    assert in_forward_view(pose, receptacle_position(world, "Fridge|1"), limit=1e-6)  # faces where it walked
+    obs = perception.look()
+    assert {s.id for s in obs.sightings} >= set(world.receptacles_at(world.location))
+
+
+def test_memory_stays_small_in_real_episodes(vocab):
+    from graphthink.loop import LoopConfig, run_episode
+    from graphthink.replanning.mismatch import mismatch_tasks
+    from graphthink.replanning.replanner import Replanner
+
+    domain = vocab.domain
+    for ep in mismatch_tasks(2):
+        tr = run_episode(domain, vocab, ep, Replanner(domain), LoopConfig(max_nodes=8))
+        assert len(tr.scene_graph["nodes"]) <= 8
+        located = [t[0] for t in tr.scene_graph["triples"] if t[1] in ("in", "on", "held")]
+        assert len(located) == len(set(located))  # one location per instance: no contradicting triples

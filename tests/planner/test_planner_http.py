@@ -10,6 +10,7 @@ import sys
 import threading
 import time
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from typing import ClassVar
 
 import pytest
 
@@ -33,8 +34,8 @@ def test_server_down_is_one_clear_line():
 
 
 class Flaky(BaseHTTPRequestHandler):
-    calls: list = []
-    plan = {"fail": 2, "sleep": 0.0}
+    calls: ClassVar[list] = []
+    plan: ClassVar[dict] = {"fail": 2, "sleep": 0.0}
 
     def log_message(self, *args):
         pass

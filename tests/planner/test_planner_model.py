@@ -29,7 +29,6 @@ def test_constrained_generation_is_in_the_grammar_with_forced_tokens(alfred_doma
     stats = backend.last_stats[-1]
     assert stats.forced_tokens > 0 and stats.forward_passes < stats.new_tokens
     # the second prompt shares the static prefix: its KV cache is reused
-    backend.generate(["Short prompt"], 4)
     planner.plan("Put a cold apple in the fridge.", ENV)
     assert backend.last_stats[-1].cached_prompt_tokens > 400
 

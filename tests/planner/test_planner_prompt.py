@@ -56,3 +56,12 @@ def test_write_prompt_files_and_strict_rendering(alfred_domain, tmp_path):
         render(template, objects=ENV, examples=[])
     ex = Example("Heat an apple.", ("PickupObject(Apple)", "HeatObject(Apple)"), {"obj": ["Apple"]})
     assert "HeatObject(Apple)" in render(template, objects=ENV, instruction="x", examples=[ex.context()])
+
+
+@pytest.mark.slow
+def test_rag_embedding_retriever_offline(alfred_domain):
+    examples = [Example("Slice the bread and toast it.", ("PickupObject(Knife)",)),
+                Example("Put a chilled tomato in the sink.", ("PickupObject(Tomato)",)),
+                Example("Examine the book under the lamp.", ("PickupObject(Book)",))]
+    builder = PromptBuilder(alfred_domain, "rag", examples, k=1, retriever="embedding")
+    assert builder.retriever.top("Read a novel by lamplight.", 1)[0].instruction == "Examine the book under the lamp."

@@ -91,7 +91,7 @@ class ReceptacleSpec:
     type: str
     location: int
     openable: bool
-    source_id: str  # the AI2-THOR objectId prefix in the layout file ("Cabinet|+00.68|+00.50|-02.20")
+    source_id: str  # the AI2-THOR objectId in the layout file ("Cabinet|+00.68|+00.50|-02.20"); a type if none
 
 
 @dataclass(frozen=True)
@@ -141,7 +141,7 @@ def floor_plan(name: str) -> FloorPlan:
         loc = pose_index.setdefault((x, z), len(poses))
         if loc == len(poses):
             poses.append((float(x), float(z), int(rot), int(hor)))
-        raw.append((rtype, "|".join(parts[:4]), loc))
+        raw.append((rtype, key, loc))
     rng = _crc_rng(name)
     present = {t for t, _, _ in raw}
     counter_locs = [loc for t, _, loc in raw if t == "CounterTop"] or [loc for _, _, loc in raw]

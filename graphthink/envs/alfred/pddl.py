@@ -12,6 +12,7 @@ at that appliance holding the object, which is exactly what alfred.pddl's abstra
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -47,19 +48,18 @@ def tname(type_name: str) -> str:
 
 @dataclass(frozen=True)
 class Goal:
-    """`(exists (vars) (and atoms (not (= a b))...))`; a var is ("?v0", "obj")."""
+    """The task goal grounded over the scene's finite typed domain: a disjunction of conjunctions of atoms
+    (`exists o of type Apple, r of type CounterTop: inReceptacle(o, r)` = `or` over the apples and counters).
+    An atom ("not", "(p a b)") is a negated one."""
 
-    variables: tuple[tuple[str, str], ...]
-    atoms: tuple[Atom, ...]
-    distinct: tuple[tuple[str, str], ...] = ()
+    alternatives: tuple[tuple[Atom, ...], ...]
 
     def text(self) -> str:
-        body = " ".join(f"({' '.join(a)})" for a in self.atoms)
-        body += "".join(f" (not (= {a} {b}))" for a, b in self.distinct)
-        inner = f"(and {body})"
-        if not self.variables:
-            return inner
-        return f"(exists ({' '.join(f'{v} - {t}' for v, t in self.variables)}) {inner})"
+        def one(a: Atom) -> str:
+            return f"(not {a[1]})" if a[0] == "not" else f"({' '.join(a)})"
+
+        alts = [f"(and {' '.join(one(a) for a in conj)})" for conj in self.alternatives]
+        return f"(or {' '.join(alts)})" if alts else "(or)"
 
 
 @dataclass(frozen=True)
@@ -100,9 +100,11 @@ class _Tracker:
 
 
 def translate(initial: AlfredWorld, trace: Sequence[Feedback], goal: Sequence[Literal], values: Mapping[str, str],
-              name: str = "task") -> PddlTask:
+              name: str = "task", include_failed: bool = False) -> PddlTask:
     """The PDDL plan of the successful actions in `trace` (executed from `initial`, which is not modified) and
-    the problem: the initial scene, and the goal literals (bound by `values`) as an existential goal."""
+    the problem: the initial scene, and the goal literals (bound by `values`) as a goal over its instances.
+    `include_failed`: also translate the first action the world refused (when its arguments are instance ids)
+    and stop there, so that the validator can confirm alfred.pddl refuses it too."""
     w = initial
     tr = _Tracker(w)
     plan: list[Atom] = []
@@ -112,6 +114,10 @@ def translate(initial: AlfredWorld, trace: Sequence[Feedback], goal: Sequence[Li
     held: str | None = w.held
     for fb in trace:
         if not fb.ok:
+            refused = _refused(fb, tr, w, loc, held) if include_failed else None
+            if refused is not None:
+                plan.append(refused)
+                break
             continue
         a, s = fb.action.name, fb.subject or ""
         here = loc_name(fb.location)
@@ -126,19 +132,22 @@ def translate(initial: AlfredWorld, trace: Sequence[Feedback], goal: Sequence[Li
         elif a == PICKUP:
             p = fb.parent or ""
             if p in w.receptacles:
-                plan.append(("PickupObject", AGENT, here, pname(s), pname(p)))
+                kind = "PickupReceptacleObject" if tr.type[s] in w.cls.movable else "PickupObject"
+                plan.append((kind, AGENT, here, pname(s), pname(p)))
             else:
                 plan.append(("PickupObjectFromReceptacleObject", AGENT, here, pname(s), pname(p),
                              pname(tr.fixed(p) or "")))
+            where = p if p in w.receptacles else tr.fixed(p)
             tr.parent[s] = None
             held = s
-            for flag, rec in pending.pop(s, []):
-                plan.append((_FLAG_ACTION[flag], AGENT, here, pname(rec), pname(s)))
+            for flag, rec in pending.pop(s, []):  # taken out of the appliance that changed it
+                if rec == where:
+                    plan.append((_FLAG_ACTION[flag], AGENT, here, pname(rec), pname(s)))
         elif a == PUT:
             r = fb.parent or ""
             if r in w.receptacles:
-                plan.append(("PutObject", AGENT, here, pname(s), pname(r), tname(tr.type[s]),
-                             tname(w.receptacles[r].type)))
+                kind = "PutReceptacleObject" if tr.type[s] in w.cls.movable else "PutObject"
+                plan.append((kind, AGENT, here, pname(s), pname(r), tname(tr.type[s]), tname(w.receptacles[r].type)))
             else:
                 plan.append(("PutObjectInReceptacleObject", AGENT, here, tname(tr.type[s]), pname(s), pname(r),
                              pname(tr.fixed(r) or ""), tname(tr.type[r])))
@@ -152,7 +161,12 @@ def translate(initial: AlfredWorld, trace: Sequence[Feedback], goal: Sequence[Li
             for flag, oid in fb.changes:
                 pending.setdefault(oid, []).append((flag, s if s in w.receptacles else tr.fixed(oid) or ""))
         elif a == SLICE:
-            plan.append(("SliceObject", AGENT, here, pname(s), pname(held or ""), pname(tr.fixed(s) or "")))
+            box = tr.parent.get(s)
+            if box in w.receptacles:
+                plan.append(("SliceObject", AGENT, here, pname(s), pname(held or ""), pname(box or "")))
+            else:
+                plan.append(("SliceObjectInReceptacleObject", AGENT, here, pname(s), pname(held or ""),
+                             pname(box or ""), pname(tr.fixed(s) or "")))
             for kind, sid in fb.changes:
                 if kind == "created":
                     stype = sid.split("|")[0]
@@ -161,7 +175,25 @@ def translate(initial: AlfredWorld, trace: Sequence[Feedback], goal: Sequence[Li
                     tr.parent[sid] = tr.parent[s]
             tr.parent.pop(s, None)
     objects, init = _scene(w, slices)
-    return PddlTask(name, objects, init, _goal(w, goal, values), tuple(plan))
+    return PddlTask(name, objects, init, _goal(w, goal, values, slices), tuple(plan))
+
+
+def _refused(fb: Feedback, tr: _Tracker, w: AlfredWorld, loc: int, held: str | None) -> Atom | None:
+    """The PDDL counterpart of an action the world refused, or None when it names a type, not an instance."""
+    a, t, r = fb.action.name, fb.action.target, fb.action.receptacle
+    known = set(tr.parent) | set(w.receptacles) | set(w.devices)
+    if t not in known or (r is not None and r not in known):
+        return None
+    here = loc_name(loc)
+    if a in (OPEN, CLOSE) and t in w.receptacles:
+        return (a, AGENT, here, pname(t))
+    if a == PICKUP and tr.parent.get(t) is not None:
+        return ("PickupObject", AGENT, here, pname(t), pname(tr.fixed(t) or tr.parent[t] or ""))
+    if a == PUT and r in w.receptacles:
+        return ("PutObject", AGENT, here, pname(t), pname(r), tname(tr.type[t]), tname(w.receptacles[r].type))
+    if a == SLICE and tr.parent.get(t) is not None and held is not None:
+        return ("SliceObject", AGENT, here, pname(t), pname(held), pname(tr.fixed(t) or ""))
+    return None
 
 
 def _scene(w: AlfredWorld, slices: Sequence[tuple[str, str, str]]) -> tuple[tuple[tuple[str, str], ...],
@@ -204,7 +236,8 @@ def _scene(w: AlfredWorld, slices: Sequence[tuple[str, str, str]]) -> tuple[tupl
             init.append(("objectAtLocation", n, loc_name(loc if loc is not None else 0)))
             fixed = o.parent if o.parent in w.receptacles else None
             if fixed is None:
-                init.append(("inReceptacleObject", n, pname(o.parent)))
+                init += [("inReceptacleObject", n, pname(o.parent)), ("inAnyReceptacleObject", n),
+                         ("isReceptacleObjectFull", pname(o.parent))]
                 anc = [a for a in w.ancestors(o.id) if a in w.receptacles]
                 fixed = anc[0] if anc else None
             if fixed is not None:
@@ -239,48 +272,45 @@ def _scene(w: AlfredWorld, slices: Sequence[tuple[str, str, str]]) -> tuple[tupl
     return tuple(objects), tuple(init)
 
 
-def _goal(w: AlfredWorld, goal: Sequence[Literal], values: Mapping[str, str]) -> Goal:
-    variables: list[tuple[str, str]] = []
-    atoms: list[Atom] = []
-    distinct: list[tuple[str, str]] = []
-    slot_var: dict[str, str] = {}
-
-    def var(slot: str) -> str:
-        if "|" in slot:
-            return pname(slot)
-        if slot not in slot_var:
-            v = f"?v{len(variables)}"
-            slot_var[slot] = v
-            fixed = slot in {r.type for r in w.plan.receptacles}
-            variables.append((v, "receptacle" if fixed else "obj"))
-            atoms.append(("receptacleType" if fixed else "objectType", v, tname(slot)))
-        return slot_var[slot]
-
-    def fresh(slot: str) -> str:
-        v = f"?v{len(variables)}"
-        variables.append((v, "obj"))
-        atoms.append(("objectType", v, tname(slot)))
-        return v
-
+def _goal(w: AlfredWorld, goal: Sequence[Literal], values: Mapping[str, str],
+          slices: Sequence[tuple[str, str, str]]) -> Goal:
+    slots: list[str] = []
     for lit in goal:
-        slots = [t.ground(dict(values)) for t in lit.args]
-        firsts = [var(slots[0])] + [fresh(slots[0]) for _ in range(lit.count - 1)] if slots else []
-        if lit.count > 1:
-            distinct += [(a, b) for i, a in enumerate(firsts) for b in firsts[i + 1:]]
-        rest = [var(s) for s in slots[1:]]
-        for first in firsts or [""]:
-            if lit.predicate == "in":
-                fixed = slots[1] in {r.type for r in w.plan.receptacles}
-                atom: Atom = ("inReceptacle" if fixed else "inReceptacleObject", first, rest[0])
-            elif lit.predicate == "holding":
-                atom = ("holds", AGENT, first)
-            elif lit.predicate == "hand_empty":
-                atom = ("holdsAny", AGENT)
-                lit = lit.model_copy(update={"positive": not lit.positive})
-            else:
-                atom = (_GOAL_PRED[lit.predicate], first)
-            atoms.append(atom if lit.positive else ("not", f"({' '.join(atom)})"))
-    return Goal(tuple(variables), tuple(atoms), tuple(distinct))
+        for t in lit.args:
+            slot = t.ground(dict(values))
+            if slot not in slots:
+                slots.append(slot)
+
+    def candidates(slot: str) -> list[str]:
+        if "|" in slot:
+            return [slot]
+        return w.instances(slot) + [sid for sid, stype, _ in slices if stype == slot]
+
+    fixed = {r.type for r in w.plan.receptacles}
+    alternatives: list[tuple[Atom, ...]] = []
+    counted = {lit.args[0].ground(dict(values)): lit.count for lit in goal if lit.count > 1 and lit.args}
+    pools = [list(itertools.combinations(candidates(s), counted.get(s, 1))) for s in slots]
+    for combo in itertools.product(*pools):
+        inst = dict(zip(slots, combo, strict=True))
+        conj: list[Atom] = []
+        for lit in goal:
+            names = [t.ground(dict(values)) for t in lit.args]
+            firsts = inst[names[0]] if names else ("",)
+            rest = [pname(inst[n][0]) for n in names[1:]]
+            for first in firsts[: max(lit.count, 1)] if names else ("",):
+                f = pname(first)
+                if lit.predicate == "in":
+                    atom: Atom = ("inReceptacle" if names[1] in fixed else "inReceptacleObject", f, rest[0])
+                elif lit.predicate == "holding":
+                    atom = ("holds", AGENT, f)
+                elif lit.predicate == "hand_empty":
+                    atom = ("holdsAny", AGENT)
+                else:
+                    atom = (_GOAL_PRED[lit.predicate], f)
+                positive = lit.positive != (lit.predicate == "hand_empty")
+                conj.append(atom if positive else ("not", f"({' '.join(atom)})"))
+        alternatives.append(tuple(conj))
+    return Goal(tuple(alternatives))
 
 
 class Validator:
@@ -299,7 +329,7 @@ class Validator:
     def build(self, task: PddlTask):  # -> (up.model.Problem, up.plans.SequentialPlan)
         import unified_planning.model as m
         from unified_planning.plans import ActionInstance, SequentialPlan
-        from unified_planning.shortcuts import And, Equals, Exists, Not, Variable
+        from unified_planning.shortcuts import And, Not, Or
 
         p = self.domain.clone()
         p.name = task.name
@@ -314,20 +344,14 @@ class Validator:
             p.set_initial_value(p.fluent(atom[0].lower())(*(objs[a.lower()] for a in atom[1:])), True)
         if p.has_fluent("total-cost"):
             p.set_initial_value(p.fluent("total-cost")(), 0)
-        vars_ = {v: Variable(v[1:], types[t]) for v, t in task.goal.variables}
-
-        def term(a: str):
-            return vars_[a] if a.startswith("?") else objs[a.lower()]
 
         def expr(atom: Atom):
             if atom[0] == "not":
                 inner = atom[1][1:-1].split()
-                return Not(p.fluent(inner[0].lower())(*(term(a) for a in inner[1:])))
-            return p.fluent(atom[0].lower())(*(term(a) for a in atom[1:]))
+                return Not(p.fluent(inner[0].lower())(*(objs[a.lower()] for a in inner[1:])))
+            return p.fluent(atom[0].lower())(*(objs[a.lower()] for a in atom[1:]))
 
-        body = And(*(expr(a) for a in task.goal.atoms), *(Not(Equals(term(a), term(b)))
-                                                          for a, b in task.goal.distinct))
-        p.add_goal(Exists(body, *vars_.values()) if vars_ else body)
+        p.add_goal(Or(*(And(*(expr(a) for a in conj)) for conj in task.goal.alternatives)))
         plan = SequentialPlan([ActionInstance(p.action(a[0].lower()), tuple(objs[x.lower()] for x in a[1:]))
                                for a in task.plan])
         return p, plan
@@ -335,9 +359,7 @@ class Validator:
     def validate(self, task: PddlTask) -> tuple[bool, str]:
         """(valid, reason): valid when every action is applicable in turn and the goal holds at the end."""
         p, plan = self.build(task)
-        res = self.validator.validate(p, plan)
-        ok = res.status.name == "VALID"
-        return ok, "" if ok else str(res.reason or res.status.name)
+        return _verdict(self.validator.validate(p, plan))
 
     def validate_text(self, task: PddlTask, workdir: Path) -> tuple[bool, str]:
         """The slow path through files: write problem.pddl and plan.txt, parse both with PDDLReader, validate."""
@@ -349,6 +371,13 @@ class Validator:
         reader = PDDLReader()
         p = reader.parse_problem(str(FIXED_DOMAIN), str(workdir / "problem.pddl"))
         plan = reader.parse_plan(p, str(workdir / "plan.txt"))
-        res = self.validator.validate(p, plan)
-        ok = res.status.name == "VALID"
-        return ok, "" if ok else str(res.reason or res.status.name)
+        return _verdict(self.validator.validate(p, plan))
+
+
+def _verdict(res) -> tuple[bool, str]:  # res: unified_planning ValidationResult
+    if res.status.name == "VALID":
+        return True, ""
+    reason = res.reason.name if res.reason is not None else res.status.name
+    if res.inapplicable_action is not None:
+        return False, f"{reason.lower()}: {res.inapplicable_action}"
+    return False, reason.lower()

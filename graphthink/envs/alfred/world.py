@@ -5,7 +5,8 @@ which object types exist from `FloorPlanN-objects.json`; where they may lie from
 Every interaction is by instance id ("Apple|2"); a type is accepted where ALFRED's low-level policy would
 pick "the one in view". Heat, cool and clean are inferred from state, as ALFRED does: an object in the
 microwave when it is switched on becomes hot; in the fridge when it is closed, cold; in a sink or bathtub
-basin while its faucet runs, clean.
+basin when its faucet is switched on, clean. Like ALFRED's thor_env (heated_objects, cooled_objects,
+cleaned_objects), the three are independent and never undone: a cooled egg heated later is hot and cold.
 """
 
 from __future__ import annotations
@@ -387,11 +388,7 @@ class AlfredWorld:
         o.parent = rid
         self.children.setdefault(rid, {})[held] = None
         self.held = None
-        changes: tuple[tuple[str, str], ...] = ()
-        if rtype in BASINS and any(d in self.on for d in self._dev_at.get(self.location, ())
-                                   if self.devices[d].type == "Faucet"):
-            changes = self._apply("clean", [held, *self._inside(held)])
-        return self._ok(action, held, f"put {held} in/on {rid}", changes=changes, parent=rid)
+        return self._ok(action, held, f"put {held} in/on {rid}", parent=rid)
 
     def _inside(self, parent: str) -> list[str]:
         out: list[str] = []
@@ -401,14 +398,10 @@ class AlfredWorld:
     def _apply(self, flag: str, oids: Iterable[str]) -> tuple[tuple[str, str], ...]:
         able = {"hot": self.cls.heatable, "cold": self.cls.coolable, "clean": self.cls.cleanable}[flag]
         changes = []
-        for oid in oids:
+        for oid in oids:  # ALFRED keeps heated / cooled / cleaned objects as independent, growing sets
             o = self.objects[oid]
             if o.type in able:
                 setattr(o, flag, True)
-                if flag == "hot":
-                    o.cold = False
-                elif flag == "cold":
-                    o.hot = False
                 changes.append((flag, oid))
         return tuple(changes)
 

@@ -77,6 +77,7 @@ class Grounder:
         self._room_of = {e["from_id"]: e["to_id"] for e in graph["edges"]
                          if e["relation_type"] == "INSIDE" and e["to_id"] in rooms}
         self._char_room = self._room_of.get(char)
+        self.used: dict[str, set[int]] = {}  # subtask -> instances it already took as its first argument
 
     def classes(self) -> tuple[str, ...]:
         return tuple(sorted(self._by_ident))
@@ -84,19 +85,21 @@ class Grounder:
     def candidates(self, name: str) -> tuple[str, ...]:
         return (identifier(name), *(identifier(c) for c in name_map().get(name, ())))
 
-    def resolve(self, name: str, held: frozenset[int] = frozenset(), grab: bool = False) -> Obj:
-        """An instance of `name`: held ones first (not-held ones when it is to be grabbed), then the task's own
-        objects in order, then one in the agent's room, then the lowest id."""
+    def resolve(self, name: str, held: frozenset[int] = frozenset(), grab: bool = False,
+                used: frozenset[int] = frozenset()) -> Obj:
+        """An instance of `name`: held ones first (not-held ones when it is to be grabbed), then ones not in `used`,
+        then the task's own objects in order, then one in the agent's room, then the lowest id."""
         for ident in self.candidates(name):
             nodes = self._by_ident.get(ident)
             if not nodes:
                 continue
             wanted = self._preferred.get(ident, ())
 
-            def rank(n: dict) -> tuple:
+            def rank(n: dict, wanted: tuple[int, ...] = wanted) -> tuple:
                 in_hand = n["id"] in held
                 task = wanted.index(n["id"]) if n["id"] in wanted else len(wanted)
-                return (in_hand if grab else not in_hand, task, self._room_of.get(n["id"]) != self._char_room, n["id"])
+                return (in_hand if grab else not in_hand, n["id"] in used, task,
+                        self._room_of.get(n["id"]) != self._char_room, n["id"])
 
             pick = min(nodes, key=rank)
             return Obj(pick["class_name"], pick["id"])
@@ -104,7 +107,8 @@ class Grounder:
         raise GroundingError("hallucination", f"no '{name}' in this scene (looked for: {tried})")
 
 
-def expand(domain: Domain, step: Step, index: int, grounder: Grounder, held: frozenset[int] = frozenset()) -> list[Line]:
+def expand(domain: Domain, step: Step, index: int, grounder: Grounder,
+           held: frozenset[int] = frozenset()) -> list[Line]:
     """The script lines of one plan step (its `translate virtualhome` expansion), grounded in the current state."""
     binding = bind(domain, step)
     if isinstance(binding, str):
@@ -113,10 +117,10 @@ def expand(domain: Domain, step: Step, index: int, grounder: Grounder, held: fro
     tr = domain.translations.get(TARGET, {}).get(step.action)
     if tr is None:
         raise GroundingError("hallucination", f"'{step.action}' has no translation to {TARGET}")
-    values = dict(binding.values)
-    for prm, arg in zip(tr.params, (values[p.name] for p in binding.subtask.params)):
-        values[prm] = arg
+    values = {prm: binding.values[p.name] for prm, p in zip(tr.params, binding.subtask.params, strict=True)}
     grabbed = {s.args[0].ground(values) for s in tr.steps if s.action == "GRAB" and s.args}
+    first = binding.values[binding.subtask.params[0].name] if binding.subtask.params else None
+    used = grounder.used.setdefault(step.action, set())
     cache: dict[str, Obj] = {}
     lines = []
     for s in tr.steps:
@@ -124,7 +128,12 @@ def expand(domain: Domain, step: Step, index: int, grounder: Grounder, held: fro
         for term in s.args:
             name = term.ground(values)
             if name not in cache:
-                cache[name] = grounder.resolve(name, held, grab=name in grabbed)
+                # a repeated step on the same class means another instance: SwitchOn(light) twice, two lights;
+                # PickUp(plate) twice, two plates
+                cache[name] = grounder.resolve(name, held, grab=name in grabbed,
+                                               used=frozenset(used) if name == first else frozenset())
             objs.append(cache[name])
         lines.append(Line(s.action, tuple(objs), index))
+    if first is not None and first in cache:
+        used.add(cache[first].id)
     return lines

@@ -27,6 +27,7 @@ SPLITS = ("train", "valid_seen", "valid_unseen")
 DEFAULT_N = {"train": 3500, "valid_seen": 820, "valid_unseen": 821, "long": 1396, "novel": 400}
 SEED_BASE = {"train": 0, "valid_seen": 1_000_000, "valid_unseen": 2_000_000, "long": 3_000_000, "novel": 4_000_000}
 HORIZON = {"long": (7, 12)}
+MAX_TRIALS = 3
 
 
 @dataclass(frozen=True)
@@ -112,11 +113,11 @@ def make_row(spec: Spec, task_type: str, floor_plan: str, seed: int, rid: str, s
 
 def generate(spec: Spec, n: int, seed: int = 0, progress: bool = True, stats: Stats | None = None,
              max_tries: int = 60) -> Iterator[Row]:
-    """`n` rows, task types round-robin, scenes and placements drawn from `seed`; no (scene, task, objects)
-    repeats within a set."""
+    """`n` rows, task types round-robin, scenes and placements drawn from `seed`; one (scene, task, objects)
+    appears at most MAX_TRIALS times in a set, each time with another object placement (as ALFRED's trials)."""
     stats = stats if stats is not None else Stats()
     rng = _rng("generate", spec.name, seed)
-    seen: set[tuple] = set()
+    seen: dict[tuple, int] = {}
     bar = tqdm(total=n, desc=f"dataset {spec.name}", unit="task", disable=not progress)
     produced = 0
     for i in range(n * max_tries):
@@ -129,10 +130,10 @@ def generate(spec: Spec, n: int, seed: int = 0, progress: bool = True, stats: St
         if row is None:
             continue
         key = (row.floor_plan, row.task_type, tuple(sorted(row.task_args.items())))
-        if key in seen:
+        if seen.get(key, 0) >= MAX_TRIALS:
             stats.reject("duplicate")
             continue
-        seen.add(key)
+        seen[key] = seen.get(key, 0) + 1
         produced += 1
         bar.update(1)
         yield row

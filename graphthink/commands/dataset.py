@@ -1,0 +1,39 @@
+"""`graphthink dataset alfred|long|novel --out FILE`: generate a JSONL task set (schema: docs/datasets.md)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+NAMES = ("alfred", "long", "novel")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("dataset", help="generate a task dataset (ALFRED splits, long-horizon, novel tasks)",
+                       description=__doc__)
+    p.add_argument("kind", choices=NAMES, help="alfred: ALFRED's 7 task types; long: 17 composed types "
+                   "(7-12 subtasks); novel: 10 types with alfred_novel.gt's new skills")
+    p.add_argument("--out", required=True, help="output JSONL file (written atomically)")
+    p.add_argument("--split", default="train", choices=("train", "valid_seen", "valid_unseen"),
+                   help="ALFRED split (alfred only): scenes as ALFRED splits them")
+    p.add_argument("--n", type=int, default=None, help="number of tasks (default: 3500 / 820 / 821, long 1396, "
+                   "novel 400)")
+    p.add_argument("--seed", type=int, default=0, help="generation seed (same seed, same file)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from graphthink.datasets.generators import DEFAULT_N, Stats, generate, spec_for
+    from graphthink.datasets.rows import write_rows
+
+    name = args.split if args.kind == "alfred" else args.kind
+    n = DEFAULT_N[name] if args.n is None else args.n
+    if n < 1:
+        print("graphthink dataset: error: --n must be at least 1", file=sys.stderr)
+        return 2
+    stats = Stats()
+    count = write_rows(args.out, generate(spec_for(name), n, args.seed, progress=not args.quiet, stats=stats))
+    rejected = ", ".join(f"{k}: {v}" for k, v in sorted(stats.rejected.items())) or "none"
+    print(f"wrote {count} tasks to {args.out} (candidates rejected: {rejected})")
+    return 0

@@ -1,0 +1,158 @@
+"""Evaluate plans on VirtualHome tasks in the simulator: success, executability, error categories, plots.
+
+    python -m graphthink.envs.virtualhome gt                  # GT programs and GT plans in the simulator
+    python -m graphthink.envs.virtualhome eval --domain domains/virtualhome.gt --n 26 --out out/vh
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections import Counter
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from tqdm import tqdm
+
+from compiler.ir import Domain
+from graphthink.datasets.virtualhome import VHTask
+from graphthink.envs.virtualhome.env import VirtualHomeEnv
+from graphthink.envs.virtualhome.runner import ERROR_CATEGORIES, run_plan
+from graphthink.envs.virtualhome.scene import scene_view
+from graphthink.plan import Step
+
+# task -> (steps, "" or "category: message" when no plan could be made, e.g. "parsing: ...", "unsupported: ...")
+PlanFn = Callable[[VHTask], tuple[list[Step], str]]
+
+
+@dataclass(frozen=True)
+class Judgement:
+    task: str
+    family: str
+    plan: tuple[str, ...]
+    success: bool
+    executable: bool
+    error: str
+    message: str
+    unmet: tuple[str, ...]
+    script: tuple[str, ...]
+    seconds: float = 0.0
+    additional_steps: int = 0  # lines whose effect already held (EAI: additional step; execution goes on)
+
+
+def run_program(task: VHTask) -> Judgement:
+    """The task's GT program, line by line in the simulator, then its goal. As for plans, an additional step
+    (its effect already holds) is reported but execution goes on; any other error stops it."""
+    env = VirtualHomeEnv(task.init_graph())
+    failure, additional = None, []
+    for line in task.program:
+        res = env.step(line)
+        if res.ok:
+            continue
+        if res.category != "additional_step":
+            failure = res
+            break
+        additional.append(res)
+    unmet = tuple(task.goal_spec().unmet(env.graph(), env.executed()))
+    shown = failure or (additional[0] if additional else None)
+    return Judgement(task.id, task.family, task.program, failure is None and not unmet, failure is None,
+                     failure.category if failure else "", shown.message if shown else "", unmet, env.executed(),
+                     additional_steps=len(additional))
+
+
+def judge(domain: Domain, task: VHTask, steps: Sequence[Step], parse_error: str = "",
+          seconds: float = 0.0) -> Judgement:
+    plan = tuple(s.text() for s in steps)
+    if parse_error and not steps:
+        category, _, message = parse_error.partition(": ")
+        return Judgement(task.id, task.family, plan, False, False, category, message, (), (), seconds)
+    r = run_plan(domain, steps, task.init_graph(), task.goal_spec(), task.objects)
+    return Judgement(task.id, task.family, plan, r.success, r.executable, r.error, r.message, r.unmet, r.script,
+                     seconds, r.additional_steps)
+
+
+def evaluate(domain: Domain, tasks: Sequence[VHTask], plan_fn: PlanFn, name: str = "plans",
+             progress: bool = True) -> list[Judgement]:
+    out = []
+    for task in tqdm(tasks, desc=f"virtualhome {name}", unit="task", disable=not progress):
+        t0 = time.perf_counter()
+        steps, err = plan_fn(task)
+        out.append(judge(domain, task, steps, err, time.perf_counter() - t0))
+    return out
+
+
+def gt_plans(task: VHTask) -> tuple[list[Step], str]:
+    return task.plan_steps(), ""
+
+
+def summarize(judgements: Sequence[Judgement]) -> dict:
+    n = len(judgements)
+    errors = Counter(j.error for j in judgements if j.error)
+    errors["additional_step"] += sum(1 for j in judgements if j.additional_steps and not j.error)
+    pct = (lambda k: round(100.0 * k / n, 1)) if n else (lambda k: 0.0)
+    return {"tasks": n, "success": pct(sum(j.success for j in judgements)),
+            "executable": pct(sum(j.executable for j in judgements)),
+            "errors": {c: pct(errors.get(c, 0)) for c in (*ERROR_CATEGORIES, "unsupported", "other")},
+            "by_family": {f: round(100.0 * sum(j.success for j in judgements if j.family == f)
+                                   / sum(1 for j in judgements if j.family == f), 1)
+                          for f in sorted({j.family for j in judgements})}}
+
+
+def planner_view(domain: Domain, task: VHTask):
+    """(env_objects, initial atoms) the planner gets for a task in `domain`'s names."""
+    view = scene_view(domain, task.init_graph(), task.object_ids(), task.goal_spec())
+    return view.env_objects, view.initial
+
+
+def write_report(out: Path, results: dict[str, list[Judgement]]) -> list[Path]:
+    """results.json (per variant: summary + judgements), summary.md and errors.png, written atomically."""
+    import os
+    import tempfile
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out.mkdir(parents=True, exist_ok=True)
+    summaries = {k: summarize(v) for k, v in results.items()}
+    payload = {k: {"summary": summaries[k], "judgements": [asdict(j) for j in v]} for k, v in results.items()}
+    files = []
+
+    def atomic(path: Path, write) -> None:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+        os.close(fd)
+        try:
+            write(tmp)
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+        files.append(path)
+
+    atomic(out / "results.json", lambda t: Path(t).write_text(json.dumps(payload, indent=1), encoding="utf-8"))
+    atomic(out / "summary.md", lambda t: Path(t).write_text(markdown_table(summaries), encoding="utf-8"))
+    cats = [*ERROR_CATEGORIES, "unsupported", "other"]
+    fig, ax = plt.subplots(figsize=(9, 3.5))
+    width = 0.8 / max(1, len(summaries))
+    for i, (name, s) in enumerate(summaries.items()):
+        ax.bar([x + i * width for x in range(len(cats) + 2)], [s["success"], s["executable"]]
+               + [s["errors"][c] for c in cats], width, label=name)
+    ax.set_xticks([x + width * (len(summaries) - 1) / 2 for x in range(len(cats) + 2)])
+    ax.set_xticklabels(["success", "executable", *cats], rotation=30, ha="right", fontsize=8)
+    ax.set_ylabel("% of tasks")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    atomic(out / "errors.png", lambda t: fig.savefig(t, format="png", dpi=120))
+    plt.close(fig)
+    return files
+
+
+def markdown_table(summaries: dict[str, dict]) -> str:
+    cats = [*ERROR_CATEGORIES, "unsupported", "other"]
+    head = "| variant | tasks | success % | executable % | " + " | ".join(cats) + " |\n"
+    head += "|" + "---|" * (4 + len(cats)) + "\n"
+    rows = "".join(f"| {k} | {s['tasks']} | {s['success']} | {s['executable']} | "
+                   + " | ".join(str(s["errors"][c]) for c in cats) + " |\n" for k, s in summaries.items())
+    return head + rows

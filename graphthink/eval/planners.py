@@ -1,0 +1,116 @@
+"""Planners the harness can evaluate: the oracle (GT), the task-graph search baseline, the LLM planner.
+
+Any object with `plan(instruction, env_objects) -> result` works, where the result has the fields of
+graphthink.planner.PlanResult: plan (list[Step]), valid, errors, iterations, seconds. Planners that may use
+the dataset row (the oracle; the search baseline, which is given the task's goal literals) also implement
+`plan_task(row)`; the harness prefers it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, Protocol, runtime_checkable
+
+from compiler.ir import Domain
+from graphthink.datasets.rows import Row
+from graphthink.plan import Step
+from graphthink.search import astar_plan, beam_plan, make_problem
+
+PLANNERS = ("oracle", "search", "llm")
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """The fields the harness reads (the LLM planner's graphthink.planner.PlanResult has the same)."""
+
+    plan: list[Step]
+    valid: bool = True
+    errors: list[Any] = field(default_factory=list)
+    iterations: int = 1
+    seconds: float = 0.0
+
+
+@runtime_checkable
+class Planner(Protocol):
+    def plan(self, instruction: str, env_objects: Mapping[str, Iterable[str]]) -> Any: ...
+
+
+@runtime_checkable
+class TaskPlanner(Protocol):
+    def plan_task(self, row: Row) -> Any: ...
+
+
+class OraclePlanner:
+    """Returns the row's GT plan (the upper bound; checks datasets and the harness itself)."""
+
+    name = "oracle"
+
+    def plan_task(self, row: Row) -> PlanResult:
+        t0 = time.perf_counter()
+        steps = row.plan_steps()
+        return PlanResult(steps, True, [], 0, time.perf_counter() - t0)
+
+    def plan(self, instruction: str, env_objects: Mapping[str, Iterable[str]]) -> PlanResult:
+        raise NotImplementedError("the oracle needs the dataset row (plan_task)")
+
+
+class SearchPlanner:
+    """The task-graph search baseline (paper Appendix C): stepwise expansion over the task graph from the
+    task's goal literals, knowing only the domain's preconditions/effects and the scene's objects (no
+    affordance knowledge). `mode`: "beam" (width `width`; 1 = greedy) or "astar" (optimal). A failed beam search returns
+    its best partial plan."""
+
+    def __init__(self, domain: Domain, mode: str = "beam", width: int = 4, max_depth: int = 20):
+        if mode not in ("beam", "astar"):
+            raise ValueError(f"search mode must be beam or astar, not '{mode}'")
+        self.domain, self.mode, self.width, self.max_depth = domain, mode, width, max_depth
+        self.name = f"search-{mode}" + (f"{width}" if mode == "beam" else "")
+
+    def plan_task(self, row: Row) -> PlanResult:
+        t0 = time.perf_counter()
+        problem = make_problem(self.domain, row.env_objects, row.goal_atoms())
+        res = (beam_plan(problem, self.width, self.max_depth) if self.mode == "beam"
+               else astar_plan(problem, self.max_depth))
+        plan = list(res.plan if res.plan is not None else res.partial)
+        errors = [] if res.found else [f"no plan within {self.max_depth} steps ({res.expanded} states expanded)"]
+        return PlanResult(plan, res.found, errors, res.expanded, time.perf_counter() - t0)
+
+    def plan(self, instruction: str, env_objects: Mapping[str, Iterable[str]]) -> PlanResult:
+        raise NotImplementedError("the search baseline plans from the task's goal (plan_task)")
+
+
+def make_planner(name: str, domain: Domain, **opts: Any) -> Any:
+    """`oracle`, `search` (opts: mode, width) or `llm` (opts: backend, model, strategy, constrained, verify,
+    max_iterations; graphthink.planner is imported only here)."""
+    if name == "oracle":
+        return OraclePlanner()
+    if name == "search":
+        return SearchPlanner(domain, mode=opts.get("mode", "beam"), width=int(opts.get("width", 4)))
+    if name == "llm":
+        from graphthink.planner import Planner as LLMPlanner
+        from graphthink.planner import make_backend
+
+        backend = make_backend(opts.get("backend"), opts.get("model"))
+        planner = LLMPlanner(domain, backend, strategy=opts.get("strategy", "task_graph"),
+                             constrained=bool(opts.get("constrained", False)), verify=bool(opts.get("verify", True)),
+                             max_iterations=int(opts.get("max_iterations", 3)))
+        planner.name = f"llm-{opts.get('strategy', 'task_graph')}" + ("-constrained" if opts.get("constrained") else "")
+        return planner
+    raise ValueError(f"unknown planner '{name}' (choose from: {', '.join(PLANNERS)})")
+
+
+def run_planner(planner: Any, row: Row) -> tuple[list[Step], Any, float]:
+    """(steps, raw result, seconds) for one row; step strings are parsed, unparsable ones dropped."""
+    t0 = time.perf_counter()
+    res = planner.plan_task(row) if isinstance(planner, TaskPlanner) else planner.plan(row.instruction,
+                                                                                          row.env_objects)
+    wall = time.perf_counter() - t0
+    steps = []
+    for s in getattr(res, "plan", []) or []:
+        step = s if isinstance(s, Step) else Step.parse(str(s))
+        if step is not None:
+            steps.append(step)
+    seconds = float(getattr(res, "seconds", 0.0) or wall)
+    return steps, res, seconds

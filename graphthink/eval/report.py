@@ -1,0 +1,117 @@
+"""The evaluation report: results.json, report.md and the horizon figure (paper Fig. "varying horizons")."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+from graphthink.eval.metrics import Judgement, group, summarize
+
+COLUMNS = (("accuracy", "Acc"), ("sr", "SR"), ("gc", "GC"), ("gpr", "GPR"), ("msr", "MSR"), ("asr", "ASR"),
+           ("wtr", "WTR"), ("aer", "AER"))
+
+
+def results(runs: Mapping[str, Sequence[Judgement]], meta: Mapping[str, object]) -> dict:
+    out: dict = {"meta": dict(meta), "planners": {}}
+    for name, items in runs.items():
+        out["planners"][name] = {
+            "summary": summarize(items),
+            "by_horizon": {str(h): summarize(js) for h, js in group(items, lambda j: j.horizon).items()},
+            "by_task_type": {str(t): summarize(js) for t, js in group(items, lambda j: j.task_type).items()},
+            "tasks": [j.to_json() for j in items],
+        }
+    return out
+
+
+def _pct(x: float) -> str:
+    return f"{100 * x:.2f}"
+
+
+def _table(rows: Sequence[tuple[str, Mapping[str, float]]], first: str) -> list[str]:
+    head = f"| {first} | n | " + " | ".join(label for _, label in COLUMNS) + " | s/plan |"
+    lines = [head, "|" + "---|" * (len(COLUMNS) + 3)]
+    for key, s in rows:
+        lines.append(f"| {key} | {int(s['n'])} | " + " | ".join(_pct(s[k]) for k, _ in COLUMNS)
+                     + f" | {s['seconds']:.4f} |")
+    return lines
+
+
+def markdown(res: Mapping) -> str:
+    meta = res["meta"]
+    lines = [f"# Evaluation: {meta.get('dataset', '')}", "",
+             f"Domain `{meta.get('domain', '')}`, {meta.get('tasks', 0)} tasks. Rates in %, time in seconds per plan.",
+             "Acc: planner success (graph verification, then GT match, else execution in the world); SR/GC: "
+             "ALFRED's success and goal-condition rates of executing the plan; GPR: graph pass rate; MSR/ASR/WTR/"
+             "AER: missing, additional, wrong-transfer and affordance error rates (docs/eval.md).", ""]
+    lines += ["## Overall", ""]
+    lines += [*_table([(n, p["summary"]) for n, p in res["planners"].items()], "planner"), ""]
+    for name, p in res["planners"].items():
+        lines += [f"## {name}: by horizon", ""]
+        lines += [*_table([(h, s) for h, s in p["by_horizon"].items()], "subtasks"), ""]
+        lines += [f"## {name}: by task type", ""]
+        lines += [*_table([(t, s) for t, s in p["by_task_type"].items()], "task type"), ""]
+    lines += ["![horizon figure](horizon.png)", ""]
+    return "\n".join(lines)
+
+
+def horizon_figure(res: Mapping, path: Path) -> None:
+    """Four panels like the paper's: (a) accuracy, (b) GPR, (c) time, (d) MSR/ASR/WTR/AER vs horizon."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 4, figsize=(18, 4))
+    styles = ("-", "--", ":", "-.")
+    for k, (name, p) in enumerate(res["planners"].items()):
+        hs = sorted(p["by_horizon"], key=int)
+        x = [int(h) for h in hs]
+
+        def get(key: str, p: Mapping = p, hs: list[str] = hs) -> list[float]:
+            return [p["by_horizon"][h][key] for h in hs]
+
+        axes[0].plot(x, [100 * v for v in get("accuracy")], "o-", label=name)
+        axes[1].plot(x, [100 * v for v in get("gpr")], "o-", label=name)
+        axes[2].plot(x, get("seconds"), "o-", label=name)
+        for key, color in zip(("msr", "asr", "wtr", "aer"), ("C0", "C1", "C2", "C3"), strict=True):
+            axes[3].plot(x, [100 * v for v in get(key)], linestyle=styles[k % 4], marker="o", color=color,
+                         label=f"{key.upper()} {name}")
+    titles = ("(a) Accuracy (%)", "(b) Graph pass rate (%)", "(c) Inference time (s/plan)", "(d) Error rates (%)")
+    for ax, title in zip(axes, titles, strict=True):
+        ax.set_title(title)
+        ax.set_xlabel("subtasks (horizon)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[0].set_ylim(-2, 102)
+    axes[1].set_ylim(-2, 102)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_report(out_dir: str | Path, res: Mapping) -> Path:
+    """Write results.json, report.md and horizon.png into a temporary folder, then move it into place."""
+    out = Path(out_dir)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        (tmp / "results.json").write_text(json.dumps(res, indent=1), encoding="utf-8")
+        (tmp / "report.md").write_text(markdown(res), encoding="utf-8")
+        horizon_figure(res, tmp / "horizon.png")
+        os.chmod(tmp, 0o755)
+        if out.exists():
+            old = out.with_name(f".{out.name}.old")
+            shutil.rmtree(old, ignore_errors=True)
+            out.rename(old)
+            tmp.rename(out)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            tmp.rename(out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out

@@ -1,0 +1,156 @@
+"""Planner success rates: strategies x {unconstrained, constrained} x {without, with verification}.
+
+Success follows the paper's procedure with a deterministic last stage: the plan must pass graph verification
+(node + edge); then it succeeds if it matches the GT plan (defaults written out) or, in place of the paper's
+LLM judge, if it is state-valid and reaches the task's goal. "Without verification" is the first attempt of the
+same run, "with" the result of the verify -> feedback -> correct loop (at most 3 generations).
+
+    python -m graphthink.planner.evaluate --dataset valid_unseen=FILE --dataset long=FILE --out RESULTS.json
+    python -m graphthink.planner.evaluate table RESULTS.json ...      # the markdown table
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import sys
+from pathlib import Path
+
+from compiler.backends.prompt import STRATEGIES
+from compiler.ir import Domain
+from graphthink.domain import REPO_ROOT, load_domain
+from graphthink.plan import Step
+from graphthink.planner.backends import Backend
+from graphthink.planner.core import Planner, PlanResult
+from graphthink.planner.prompting import load_examples
+from graphthink.planner.verify import Verification
+from graphthink.semantics import apply, bind, canonical, goal_unmet, initial_state
+
+
+def reaches_goal(domain: Domain, row: dict, steps: list[Step]) -> bool:
+    if row.get("task_type") not in domain.task_by_name:
+        return False
+    state = initial_state(domain, row["env_objects"])
+    for step in steps:
+        b = bind(domain, step)
+        if isinstance(b, str):
+            return False
+        state = apply(state, b)
+    return not goal_unmet(domain, row["task_type"], row.get("task_args", {}), state)
+
+
+def judge(domain: Domain, row: dict, v: Verification) -> dict:
+    gt = [canonical(domain, Step.parse(s) or Step(s)) for s in row["gt_plan"]]
+    plan = [canonical(domain, s) for s in v.steps]
+    exact = v.graph_ok and plan == gt
+    goal = v.valid and reaches_goal(domain, row, list(v.steps))
+    return {"graph_ok": v.graph_ok, "valid": v.valid, "gt_match": exact, "success": v.graph_ok and (exact or goal),
+            "steps": len(v.steps), "errors": sorted({e.kind for e in v.errors})}
+
+
+def evaluate(backend: Backend, rows: list[dict], strategy: str, constrained: bool, examples=None,
+             batch_size: int = 8, max_new_tokens: int = 160, progress: bool = True) -> list[dict]:
+    from tqdm import tqdm
+
+    by_domain: dict[str, list[int]] = {}
+    for i, row in enumerate(rows):
+        by_domain.setdefault(row.get("domain") or "domains/alfred.gt", []).append(i)
+    out: list[dict] = [{} for _ in rows]
+    bar = tqdm(total=len(rows), desc=f"{strategy}/{'constrained' if constrained else 'free'}", disable=not progress,
+               file=sys.stderr)
+    for dom_path, idx in by_domain.items():
+        domain = load_domain(REPO_ROOT / dom_path)
+        planner = Planner(domain, backend, strategy=strategy, constrained=constrained, examples=examples,
+                          max_new_tokens=max_new_tokens)
+        for j in range(0, len(idx), batch_size):
+            chunk = idx[j:j + batch_size]
+            results: list[PlanResult] = planner.plan_many([(rows[i]["instruction"], rows[i]["env_objects"])
+                                                           for i in chunk], batch_size=batch_size)
+            for i, res in zip(chunk, results, strict=True):
+                chosen = next(a for a in reversed(res.attempts) if list(a.verification.steps) == res.plan)
+                out[i] = {"id": rows[i].get("id", str(i)), "horizon": rows[i].get("horizon"),
+                          "first": judge(domain, rows[i], res.first.verification),
+                          "final": judge(domain, rows[i], chosen.verification),
+                          "iterations": res.iterations, "seconds": res.seconds,
+                          "first_seconds": res.first.seconds, "raw_first": res.raw[0][:400]}
+            bar.update(len(chunk))
+    bar.close()
+    return out
+
+
+def summarize(records: list[dict]) -> dict:
+    n = len(records)
+
+    def rate(stage: str, key: str) -> float:
+        return 100.0 * sum(r[stage][key] for r in records) / n if n else 0.0
+
+    return {"n": n, "gpr_first": rate("first", "graph_ok"), "sr_first": rate("first", "success"),
+            "gpr_final": rate("final", "graph_ok"), "sr_final": rate("final", "success"),
+            "gt_first": rate("first", "gt_match"), "gt_final": rate("final", "gt_match"),
+            "iterations": statistics.mean(r["iterations"] for r in records) if n else 0.0,
+            "seconds_first": statistics.median(r["first_seconds"] for r in records) if n else 0.0,
+            "seconds_final": statistics.median(r["seconds"] for r in records) if n else 0.0}
+
+
+def table(paths: list[str]) -> str:
+    """Markdown: one row per dataset x strategy x decoding x verification, from results JSON files."""
+    lines = ["| dataset | strategy | decoding | verification | n | graph pass % | success % | GT exact % | "
+             "mean iterations | median s/task |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for path in paths:
+        for run in json.loads(Path(path).read_text(encoding="utf-8"))["runs"]:
+            s = run["summary"]
+            for stage, label in (("first", "without"), ("final", "with")):
+                iters = 1.0 if stage == "first" else s["iterations"]
+                secs = s["seconds_first"] if stage == "first" else s["seconds_final"]
+                lines.append(f"| {run['dataset']} | {run['strategy']} | {run['decoding']} | {label} | {s['n']} | "
+                             f"{s['gpr_' + stage]:.0f} | {s['sr_' + stage]:.0f} | {s['gt_' + stage]:.0f} | "
+                             f"{iters:.2f} | {secs:.1f} |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    os.environ.setdefault("HF_HUB_OFFLINE", "1")
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["table"]:
+        print(table(argv[1:]))
+        return 0
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--dataset", action="append", required=True, help="NAME=FILE.jsonl (repeatable)")
+    ap.add_argument("--limit", type=int, default=None, help="first N rows of each dataset (fixed subsample)")
+    ap.add_argument("--strategies", default=",".join(STRATEGIES))
+    ap.add_argument("--decoding", default="free,constrained")
+    ap.add_argument("--examples", default=None, help="training JSONL for few_shot/rag")
+    ap.add_argument("--batch-size", type=int, default=8)
+    ap.add_argument("--max-new-tokens", type=int, default=160)
+    ap.add_argument("--model", default=None)
+    ap.add_argument("--out", required=True, help="results JSON (written atomically)")
+    args = ap.parse_args(argv)
+    from graphthink.planner.backends import TransformersBackend
+
+    backend = TransformersBackend(args.model)
+    examples = load_examples(args.examples, limit=5000) if args.examples else None
+    report: dict = {"model": backend.model_name, "limit": args.limit, "examples": args.examples, "runs": []}
+    for spec in args.dataset:
+        name, _, path = spec.partition("=")
+        rows = [json.loads(line) for line in Path(path).read_text(encoding="utf-8").splitlines() if line.strip()]
+        rows = rows[: args.limit] if args.limit else rows
+        for strategy in args.strategies.split(","):
+            for decoding in args.decoding.split(","):
+                recs = evaluate(backend, rows, strategy, decoding == "constrained", examples, args.batch_size,
+                                args.max_new_tokens)
+                report["runs"].append({"dataset": name, "file": path, "strategy": strategy, "decoding": decoding,
+                                       "summary": summarize(recs), "records": recs})
+                out = Path(args.out)
+                tmp = out.with_suffix(".tmp")
+                tmp.write_text(json.dumps(report, indent=1), encoding="utf-8")
+                tmp.replace(out)
+                s = report["runs"][-1]["summary"]
+                print(f"{name} {strategy} {decoding}: GPR {s['gpr_first']:.0f}->{s['gpr_final']:.0f} "
+                      f"SR {s['sr_first']:.0f}->{s['sr_final']:.0f} (n={s['n']})", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

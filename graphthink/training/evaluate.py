@@ -1,0 +1,86 @@
+"""Planner success of a (trained) model on a fixed subsample: the before/after check of a GRPO run.
+
+Uses the planner (graphthink.planner: task-graph prompt, greedy decoding) and its success judge (graph
+verification, then GT match or a state-valid plan that reaches the goal). Verification feedback is off, as in
+the paper's GRPO ablations ("we remove validation feedback to isolate training effects"). Also reports the
+mean rewards of the same greedy outputs.
+
+    python -m graphthink.training.evaluate --model runs/grpo30/model --dataset VALID.jsonl --limit 50 --out R.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+from compiler.ir import Domain
+from graphthink.rewards import COMPONENTS, RewardScorer
+
+
+def evaluate_model(domain: Domain, model: str | None, rows: list[dict], max_new_tokens: int = 128,
+                   batch_size: int = 8) -> dict:
+    """{"summary": {...}, "records": [...]} for `model` (None: the bundled base model) on `rows`."""
+    from graphthink.planner.backends import TransformersBackend
+    from graphthink.planner.core import Planner
+    from graphthink.planner.evaluate import judge
+
+    backend = TransformersBackend(model)
+    planner = Planner(domain, backend, strategy="task_graph", verify=False, max_new_tokens=max_new_tokens)
+    results = planner.plan_many([(r["instruction"], r["env_objects"]) for r in rows], batch_size=batch_size)
+    scorer = RewardScorer(domain)
+    raws = [res.raw[0] for res in results]
+    rewards = scorer.score_batch(raws, [r["env_objects"] for r in rows], [r["gt_plan"] for r in rows],
+                                 [r.get("critical") for r in rows], [r.get("task_type") for r in rows])
+    records = []
+    for row, res, rw in zip(rows, results, rewards, strict=True):
+        j = judge(domain, row, res.first.verification)
+        records.append({"id": row.get("id"), "task_type": row.get("task_type"), **j,
+                        "parse_ok": res.first.verification.parse_ok,
+                        "rewards": dict(zip(COMPONENTS, rw, strict=True)), "raw": res.raw[0][:400]})
+    n = len(records)
+
+    def pct(key: str) -> float:
+        return round(100.0 * sum(bool(r[key]) for r in records) / n, 1) if n else 0.0
+
+    summary = {"model": model or "smollm2-135m-instruct (base)", "n": n, "success": pct("success"),
+               "graph_pass": pct("graph_ok"), "gt_match": pct("gt_match"), "parse_ok": pct("parse_ok"),
+               **{f"mean_r_{c}": round(sum(r["rewards"][c] for r in records) / n, 3) if n else 0.0
+                  for c in COMPONENTS}}
+    summary["mean_r_total"] = round(sum(summary[f"mean_r_{c}"] for c in COMPONENTS), 3)
+    return {"summary": summary, "records": records}
+
+
+def main(argv: list[str] | None = None) -> int:
+    os.environ.setdefault("HF_HUB_OFFLINE", "1")
+    from graphthink.domain import load_domain
+    from graphthink.training.data import load_rows
+
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--model", default=None, help="a local HF model dir (default: the bundled base model)")
+    ap.add_argument("--dataset", required=True)
+    ap.add_argument("--domain", default=None)
+    ap.add_argument("--limit", type=int, default=50, help="the first N rows (a fixed subsample)")
+    ap.add_argument("--max-new-tokens", type=int, default=128)
+    ap.add_argument("--out", required=True)
+    args = ap.parse_args(argv)
+    try:
+        domain = load_domain(args.domain)
+        rows = load_rows(args.dataset)[: args.limit]
+        report = evaluate_model(domain, args.model, rows, args.max_new_tokens)
+    except (OSError, ValueError) as err:
+        print(f"evaluate: error: {err}", file=sys.stderr)
+        return 1
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(".tmp")
+    tmp.write_text(json.dumps(report, indent=1), encoding="utf-8")
+    tmp.replace(out)
+    print(json.dumps(report["summary"]))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

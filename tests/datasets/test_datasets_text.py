@@ -1,0 +1,23 @@
+"""Instruction rendering: articles, CamelCase words, slices, plurals."""
+
+from graphthink.datasets.text import join_sentences, plural, render, words
+
+
+def test_words_and_articles():
+    assert words("ButterKnife") == "butter knife" and words("CounterTop") == "counter top"
+    assert words("AppleSliced") == "apple slice" and words("TVStand") == "TV stand" and words("CD") == "CD"
+    assert render("Put {a o} in {the r}.", {"o": "ButterKnife", "r": "CounterTop"}) == \
+        "Put a butter knife in the counter top."
+    assert render("heat {a o}.", {"o": "AppleSliced"}) == "Heat an apple slice."
+    assert render("Slice {a a} and wash a {a} slice.", {"a": "Egg"}) == "Slice an egg and wash an egg slice."
+
+
+def test_plurals():
+    assert render("Put two {o}s in {the r}.", {"o": "Knife", "r": "Box"}) == "Put two knives in the box."
+    assert plural("glass bottle") == "glass bottles" and plural("potato") == "potatoes" and plural("box") == "boxes"
+
+
+def test_join():
+    parts = ["Put a mug on the desk.", "Cool an egg."]
+    assert join_sentences(parts, 0) == "Put a mug on the desk, and cool an egg."
+    assert join_sentences(parts, 1) == "First, put a mug on the desk. Then, cool an egg."

@@ -1,0 +1,145 @@
+"""The TRL-facing reward functions, the ablation rows, the compiled reward spec, and agreement with the
+straightforward reference implementation of bench/rewards.py on perturbed dataset completions."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from compiler.backends.rewards import REWARD_SPEC_FILE, reward_spec, write_reward_files
+from graphthink.domain import load_domain
+from graphthink.rewards import ABLATIONS, RewardScorer, ablation_settings, reward_functions
+
+ROOT = Path(__file__).resolve().parents[2]
+ENV = {"obj": ["Potato", "Knife"], "rec": ["CounterTop", "Microwave"], "mov": ["Bowl"], "spec": ["Microwave"]}
+GT = ["PickupObject(Potato)", "HeatObject(Potato, Microwave)", "PutObject(Potato, CounterTop)"]
+
+
+@pytest.fixture(scope="module")
+def domain():
+    return load_domain()
+
+
+def _answer(steps):
+    return f"<think>t</think><answer>{json.dumps({'high_level': steps})}</answer>"
+
+
+def _bench():
+    spec = importlib.util.spec_from_file_location("bench_rewards", ROOT / "bench" / "rewards.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.mark.parametrize(("ablation", "names"), [
+    (None, ["r_fmt", "r_node", "r_edge", "r_inst"]),
+    ("no_graph_reward", ["r_fmt", "r_inst"]),
+    ("no_node", ["r_fmt", "r_edge", "r_inst"]),
+    ("no_edge", ["r_fmt", "r_node", "r_inst"]),
+    ("no_inst", ["r_fmt", "r_node", "r_edge"]),
+    ("no_fmt", ["r_node", "r_edge", "r_inst"]),
+    ("no_graph_prompt", ["r_fmt", "r_node", "r_edge", "r_inst"]),
+    ("critical_only", ["r_fmt", "r_node", "r_edge", "r_inst"]),
+    ("gt_only", ["r_fmt", "r_node", "r_edge", "r_inst"]),
+])
+def test_ablation_rows_select_the_reward_functions(domain, ablation, names):
+    funcs = reward_functions(domain, ablation)
+    assert list(funcs) == names
+    assert [f.__name__ for f in funcs.values()] == names
+
+
+def test_every_paper_row_has_an_ablation():
+    labels = {ablation_settings(a)["label"] for a in ABLATIONS}
+    assert labels == {"w/o R_node + R_edge", "w/o R_node", "w/o R_edge", "w/o R_inst", "w/o R_format",
+                      "w/o Task-Graph Prompt", "Critical-only R_inst", "GT-only R_inst"}
+    assert ablation_settings("no_graph_prompt")["prompt"] == "zero_shot"
+    assert ablation_settings(None)["prompt"] == "task_graph"
+    with pytest.raises(ValueError, match="unknown ablation"):
+        ablation_settings("no_everything")
+
+
+def test_inst_ablations_change_the_inst_function(domain):
+    covered = [_answer(["GotoLocation(CounterTop)", *GT])]
+    crit = ["HeatObject(Potato, _)", "PutObject(Potato, CounterTop)"]
+    kw = {"env_objects": [ENV], "gt_plan": [GT], "critical": [crit]}
+    assert reward_functions(domain)["r_inst"](prompts=["p"], completions=covered, **kw) == [0.5]
+    assert reward_functions(domain, "critical_only")["r_inst"](prompts=["p"], completions=covered, **kw) == [1.0]
+    assert reward_functions(domain, "gt_only")["r_inst"](prompts=["p"], completions=covered, **kw) == [0.0]
+
+
+def test_trl_signature_batch_and_conversational(domain):
+    """TRL passes prompts, completions, completion_ids, every dataset column and its own extras as keywords."""
+    funcs = reward_functions(domain)
+    completions = [[{"role": "assistant", "content": _answer(GT)}], [{"role": "assistant", "content": "no"}],
+                   [{"role": "assistant", "content": _answer(["PickupObject(Potato)", "PickupObject(Knife)"])}]]
+    prompts = [[{"role": "user", "content": "plan"}]] * 3
+    kw = {"env_objects": [json.dumps(ENV)] * 3, "gt_plan": [GT] * 3, "critical": [None] * 3,
+          "task_type": ["pick_heat_then_place_in_recep"] * 3, "completion_ids": [[1], [2], [3]],
+          "trainer_state": object(), "log_extra": lambda *a: None, "log_metric": lambda *a: None, "id": ["a", "b", "c"]}
+    got = {name: f(prompts=prompts, completions=completions, **kw) for name, f in funcs.items()}
+    assert got == {"r_fmt": [1.0, 0.0, 1.0], "r_node": [1.0, 0.0, 1.0], "r_edge": [1.0, 0.0, 0.0],
+                   "r_inst": [1.0, 0.0, 0.0]}
+    assert all(isinstance(v, float) for vals in got.values() for v in vals)
+
+
+def test_batches_do_not_leak_into_each_other(domain):
+    f = reward_functions(domain)["r_edge"]
+    a = f(completions=[_answer(GT)], env_objects=[ENV], gt_plan=[GT])
+    b = f(completions=[_answer(GT[::-1])], env_objects=[ENV], gt_plan=[GT])
+    assert (a, b) == ([1.0], [0.0])
+    same = [_answer(GT)]
+    assert f(completions=same, env_objects=[ENV], gt_plan=[GT]) == f(completions=same, env_objects=[ENV],
+                                                                      gt_plan=[GT]) == [1.0]
+
+
+def test_missing_env_objects_column_is_a_clear_error(domain):
+    with pytest.raises(ValueError, match="env_objects"):
+        reward_functions(domain)["r_node"](completions=["x"], gt_plan=[GT])
+
+
+def test_reward_spec_matches_the_domain(domain, tmp_path):
+    spec = reward_spec(domain)
+    json.dumps(spec)
+    assert {tuple(e) for e in spec["edges"]} == set(domain.edge_set)
+    assert spec["subtasks"]["HeatObject"]["params"][1] == {"name": "s", "classes": ["spec"], "default": "Microwave"}
+    assert spec["tasks"]["pick_heat_then_place_in_recep"]["critical"] == [
+        {"subtask": "HeatObject", "args": ["$o", "_"]}, {"subtask": "PutObject", "args": ["$o", "$r"]}]
+    assert spec["weights"] == {"policy": "renormalised_present", "classes": ["obj", "rec", "mov", "spec"]}
+    assert write_reward_files(domain, tmp_path / "build") == [REWARD_SPEC_FILE]
+    assert json.loads((tmp_path / "build" / REWARD_SPEC_FILE).read_text()) == spec
+    assert [p.name for p in (tmp_path / "build").iterdir()] == [REWARD_SPEC_FILE]  # no temp file left
+    assert RewardScorer(domain, spec=spec).score_one(_answer(GT), ENV, GT).total == 4.0
+
+
+def test_compiler_backend_does_not_import_graphthink():
+    code = ("import sys, compiler.backends.rewards as r; from compiler import compile_file; "
+            "r.reward_spec(compile_file('domains/alfred.gt')); "
+            "sys.exit(any(m.split('.')[0] == 'graphthink' for m in sys.modules))")
+    assert subprocess.run([sys.executable, "-c", code], cwd=ROOT).returncode == 0
+
+
+def test_fast_scorer_agrees_with_the_reference_on_perturbed_rows(domain):
+    bench = _bench()
+    from graphthink.training.bootstrap import generate
+
+    rows = generate(domain, per_scene=7, only={1, 2, 201, 301, 401, 5})["train"]
+    corpus = bench.make_corpus(rows, 800, seed=3)
+    graph = bench.task_graph(domain)
+    scorer = RewardScorer(domain)
+    comps = [c for c, _ in corpus]
+    fast = scorer.score_batch(comps, [r["env_objects"] for _, r in corpus], [r["gt_plan"] for _, r in corpus],
+                              [r["critical"] if i % 2 else None for i, (_, r) in enumerate(corpus)],
+                              [r["task_type"] for _, r in corpus])
+    ref = [bench.reference_rewards(domain, graph, c, r["env_objects"], r["gt_plan"],
+                                   r["critical"] if i % 2 else None, r["task_type"])
+           for i, (c, r) in enumerate(corpus)]
+    assert fast == ref
+    kinds = {k: [sum(fast[i]) for i in range(len(fast)) if i % 4 == j] for j, k in enumerate(bench.KINDS)}
+    assert min(kinds["valid"]) >= 3.0  # valid plans: format, nodes, edges, and at least critical coverage
+    assert max(kinds["malformed"]) < 4.0
+    assert any(v < 3.0 for v in kinds["wrong_object"])
