@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import json
 import os
 import platform
 import statistics
@@ -81,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     full = {t.episode: t for t in results["full"]}
     sources = collections.Counter((d["source"], d["verdict"]) for t in results["full"] for s in t.subtasks
                                   if (d := s.decision))
-    llm_lines = _llm_rows(args.llm, tasks, domain, vocab, full) if args.llm else []
+    llm_lines, decisions = _llm_rows(args.llm, tasks, domain, vocab, full) if args.llm else ([], {})
 
     cmd = "python bench/replan.py " + " ".join(argv if argv is not None else sys.argv[1:])
     report = [
@@ -102,8 +103,11 @@ def main(argv: list[str] | None = None) -> int:
         + ", ".join(f"{s}/{v} {n}" for (s, v), n in sorted(sources.items())) + ".",
     ]
     if llm_lines:
-        report += ["", f"## With the bundled model (first {args.llm} task(s) of each category)", "", HEADER,
-                   *llm_lines]
+        report += ["", f"## With the bundled model (first {args.llm} task(s) of each category)", "",
+                   "Replanner decisions by SmolLM2-135M (rule fallback), unconstrained and with the revision grammar; "
+                   "the replaced planner: the LLM zero-shot planner (graph-constrained, with verification) instead of "
+                   "the first plan, rule replanner. Every decision of these rows is in `replan_llm_decisions.json`.",
+                   "", HEADER, *llm_lines]
     text = "\n".join(report) + "\n"
     print(text)
     if args.out is not None:
@@ -112,6 +116,12 @@ def main(argv: list[str] | None = None) -> int:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(text)
         os.replace(tmp, args.out)
+        if decisions:
+            log = args.out.with_name(args.out.stem + "_llm_decisions.json")
+            fd, tmp = tempfile.mkstemp(dir=args.out.parent, suffix=".tmp")
+            with os.fdopen(fd, "w", encoding="utf-8") as f:
+                json.dump(decisions, f, indent=1)
+            os.replace(tmp, log)
     return 0
 
 
@@ -132,6 +142,7 @@ def _llm_rows(k, tasks, domain, vocab, full_rule):
     subset = [ep for eps in per.values() for ep in eps]
     backend = make_backend()
     lines = [_row("full, rule replanner (same subset)", [full_rule[e.id] for e in subset], 0.0, " (see above)")]
+    decisions: dict[str, list] = {}
     for constrained in (False, True):
         gen = ReplanGenerator(backend, max_new_tokens=64, constrained=constrained)
         t1 = time.perf_counter()
@@ -141,8 +152,10 @@ def _llm_rows(k, tasks, domain, vocab, full_rule):
         used = f" (decisions: {', '.join(f'{s} {n}' for s, n in sorted(src.items()))})"
         name = "full, SmolLM2-135M replanner" + (" + constrained decoding" if constrained else "")
         lines.append(_row(name, traces, time.perf_counter() - t1, used))
+        decisions[name] = [{"episode": t.episode, "success": t.success, "decisions": [s.decision for s in t.subtasks
+                                                                                    if s.decision]} for t in traces]
         print(lines[-1], file=sys.stderr)
-    planner = Planner(domain, backend, strategy="zero_shot")
+    planner = Planner(domain, backend, strategy="zero_shot", constrained=True)
     t1 = time.perf_counter()
     traces, valid, lengths = [], 0, []
     for ep in tqdm(subset, desc="replaced planner", file=sys.stderr):
@@ -153,9 +166,9 @@ def _llm_rows(k, tasks, domain, vocab, full_rule):
         traces.append(run_episode(domain, vocab, replace(ep, plan=tuple(res.plan)), Replanner(domain),
                                   ABLATIONS["full"]))
     note = f" (plans verified: {valid}/{len(subset)}, mean length {statistics.mean(lengths):.1f})"
-    lines.append(_row("replaced planner (SmolLM2-135M zero-shot), rule replanner", traces, time.perf_counter() - t1,
-                      note))
-    return lines
+    lines.append(_row("replaced planner (SmolLM2-135M zero-shot, constrained), rule replanner", traces,
+                      time.perf_counter() - t1, note))
+    return lines, decisions
 
 
 if __name__ == "__main__":

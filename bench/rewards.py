@@ -5,7 +5,8 @@
 Completions are made from dataset rows by perturbing their GT plans (valid, wrong object, broken edge,
 malformed), with think texts of varying length. The straightforward reference re-parses with json.loads, builds
 per-completion sets and checks every adjacent pair with networkx's DiGraph.has_edge. Both must agree on every
-completion; the script pins itself to one core.
+completion; the script pins itself to one core and measures CPU time of this process (time.process_time),
+so other load on a shared machine does not count against either implementation.
 """
 
 from __future__ import annotations
@@ -180,7 +181,8 @@ def _rows(path: str | None, domain: Domain) -> tuple[list[dict], str]:
                                      str(ROOT / "runs/bootstrap/alfred_train.jsonl")]
     for c in candidates:
         if c and Path(c).is_file():
-            return load_rows(c), c
+            p = Path(c).resolve()
+            return load_rows(p), str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else str(p)
     from graphthink.training.bootstrap import generate
 
     return generate(domain, per_scene=2)["train"], "bootstrap rows generated in this run"
@@ -206,22 +208,29 @@ def main(argv: list[str] | None = None) -> int:
     types = [r.get("task_type") for _, r in corpus]
 
     graph = task_graph(domain)
-    t0 = time.perf_counter()
-    ref = [reference_rewards(domain, graph, c, e, g, k, t) for c, e, g, k, t in zip(comps, envs, gts, crits, types,
-                                                                                   strict=True)]
-    t_ref = time.perf_counter() - t0
+    cols = list(zip(comps, envs, gts, crits, types, strict=True))
 
+    def timed(fn, repeats: int = 3):
+        """(result of the last run, median CPU seconds over `repeats` runs)."""
+        times, out = [], None
+        for _ in range(repeats):
+            t0 = time.process_time()
+            out = fn()
+            times.append(time.process_time() - t0)
+        return out, sorted(times)[len(times) // 2]
+
+    ref, t_ref = timed(lambda: [reference_rewards(domain, graph, c, e, g, k, t) for c, e, g, k, t in cols])
+    cold_scorers = [RewardScorer(domain) for _ in range(3)]
+    cold, t_cold = timed(lambda: cold_scorers.pop().score_batch(comps, envs, gts, crits, types))
     scorer = RewardScorer(domain)
-    t0 = time.perf_counter()
-    cold = scorer.score_batch(comps, envs, gts, crits, types)
-    t_cold = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    warm = scorer.score_batch(list(comps), list(envs), list(gts), list(crits), list(types))  # new lists: no memo
-    t_warm = time.perf_counter() - t0
+    scorer.score_batch(comps, envs, gts, crits, types)
+    # new lists each run, so the batch memo never answers: every completion is parsed and scored again
+    warm, t_warm = timed(lambda: scorer.score_batch(list(comps), list(envs), list(gts), list(crits), list(types)))
     mismatches = sum(abs(a - b) > 1e-12 for x, y in zip(ref, cold, strict=True) for a, b in zip(x, y, strict=True))
     assert cold == warm, "warm pass differs from cold pass"
 
     rate = lambda t: args.n / t  # noqa: E731
+    distinct = {m.group(1) for m in (re.search(r'"high_level": (\[.*?\])', c) for c in comps) if m}
     totals = [sum(x) for x in cold]
     by_kind = {k: sum(totals[i] for i in range(len(totals)) if KINDS[i % len(KINDS)] == k) / (args.n / len(KINDS))
                for k in KINDS}
@@ -234,7 +243,9 @@ def main(argv: list[str] | None = None) -> int:
         f"Completions: {args.n} made from {len(rows)} rows of {source} "
         f"({', '.join(KINDS)}: {args.n // len(KINDS)} each).",
         "",
-        "| implementation | seconds | completions/s | vs reference |",
+        "CPU seconds are the median of 3 runs each.",
+        "",
+        "| implementation | CPU seconds | completions/s | vs reference |",
         "| --- | ---: | ---: | ---: |",
         f"| reference (json.loads + networkx has_edge, no caches) | {t_ref:.3f} | {rate(t_ref):,.0f} | 1.0x |",
         f"| graphthink.rewards, cold caches | {t_cold:.3f} | {rate(t_cold):,.0f} | {t_ref / t_cold:.1f}x |",
@@ -242,6 +253,9 @@ def main(argv: list[str] | None = None) -> int:
         "",
         f"Agreement with the reference: {4 * args.n - mismatches} / {4 * args.n} component values equal "
         f"({mismatches} mismatches).  ",
+        f"Distinct plans (answer step lists) in the corpus: {len(distinct)} of {args.n}; the warm pass reuses the "
+        "per-step, per-plan, per-environment and per-row caches that a training run keeps across steps, the cold "
+        "pass starts from empty caches.  ",
         "Mean R_total by kind: " + ", ".join(f"{k} {v:.2f}" for k, v in by_kind.items()) + ".  ",
         "Target: >= 50,000 completions/s on one core.",
         "",

@@ -42,6 +42,11 @@ def values(task, args):
     return {p.name: args.get(p.name, p.default or "") for p in task.params}
 
 
+NOTES = ("Notes: a dropped PickupObject in look_at_obj_in_light leaves no precondition unmet (the lamp still "
+         "switches on), so the world reports goal_unmet for it. pick_two without memory fails by re-picking the "
+         "object it just placed, right where it stands, hence its fewer actions and nav steps. The long set's "
+         "generator keeps a row only if its GT plan succeeds in this world, so its SR is 100% by construction; "
+         "the independent evidence is the sampled ALFRED tasks and the PDDL agreement.")
 EXPECTED = {"drop": "missing_step", "swap": "wrong_order", "wrong_object": "affordance"}
 
 
@@ -259,7 +264,7 @@ def main() -> int:
         "second PickupObject of pick_two may take the object already placed). Validator setup (parsing "
         f"alfred_fixed.pddl once): {setup_s:.2f} s."
         + (f" Generating the long set took {gen_s:.0f} s (not part of the measurement)." if gen_s else ""),
-        "",
+        "", NOTES, "",
     ]
     args.out.parent.mkdir(parents=True, exist_ok=True)
     tmp = args.out.with_suffix(".tmp")

@@ -5,7 +5,7 @@ file has the same syntax tree and compiles to the same IR; only whitespace and l
 Layout: one declaration per line, block bodies indented by two spaces, `pre`/`post` aligned, blank
 lines kept (collapsed to one) and forced around blocks, lists wrapped at 120 columns after `,` `;` or before `|`.
 Comments: a full-line comment stays in front of the line it preceded; a same-line comment stays at the
-end of its line (several same-line comments of one wrapped item move in front of it).
+end of its line (when one item holds several comments, they all move in front of it, in source order).
 """
 
 from __future__ import annotations
@@ -193,18 +193,20 @@ def format_text(text: str, path: str = "<text>") -> str:
         top = unit is None or (unit.depth == 0 and not unit.closes_block)
         group_forced = top and (after_block or (unit is not None and unit.force_blank_before))
         indent = INDENT * (1 if unit is not None and (unit.depth or unit.closes_block) else 0)
-        for j, c in enumerate(leading[i]):
+        before, trail = leading[i], trailing.get(i, [])
+        inside = [c for c in before if unit is not None and c.line > unit.start[0]]
+        if trail and (inside or len(trail) > 1):  # several comments within one item: all in front, in order
+            before = sorted(before + trail, key=lambda c: (c.line, c.column))
+            trail = []
+        for j, c in enumerate(before):
             emit([indent + c.text], c.line, c.line, forced=group_forced and j == 0)
         if unit is None:
             break
         lines = _layout(unit)
-        trail = trailing[i]
-        if len(trail) == 1:
+        if trail:
             lines[-1] += "  " + trail[0].text
-        elif trail:
-            lines = [INDENT * unit.depth + c.text for c in trail] + lines
         last = max([unit.end_line] + [c.line for c in trail])
-        emit(lines, unit.start[0], last, forced=group_forced and not leading[i], allowed=not unit.closes_block)
+        emit(lines, unit.start[0], last, forced=group_forced and not before, allowed=not unit.closes_block)
         after_block = unit.closes_block
     return "\n".join(out) + "\n" if out else ""
 

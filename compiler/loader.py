@@ -79,7 +79,7 @@ def _load(path: Path, text: str, role: str, program: Program, stack: list[Path])
     program.diagnostics += diags
     if source is None:
         return
-    stack = stack + [path.resolve()]
+    stack = [*stack, path.resolve()]
     for decl in source.declarations:
         if isinstance(decl, ast.IncludeDecl):
             _include(path, decl, program, stack)
@@ -91,7 +91,7 @@ def _load(path: Path, text: str, role: str, program: Program, stack: list[Path])
 def _include(path: Path, decl: ast.IncludeDecl, program: Program, stack: list[Path]) -> None:
     target = (path.parent / decl.path).resolve()
     if target in stack:
-        chain = " -> ".join(display_path(p) for p in stack[stack.index(target):] + [target])
+        chain = " -> ".join(display_path(p) for p in [*stack[stack.index(target):], target])
         program.diagnostics.append(Diagnostic(
             "E502", f"'{decl.kind}' cycle: {chain}", decl.span,
             expected="an acyclic chain of extends/import", found=chain,

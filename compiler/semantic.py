@@ -41,6 +41,7 @@ class Analyzer:
         self.program = program
         self.diags: list[Diagnostic] = []
         self.scope = Scope()
+        self._members: set[str] | None = None
 
     def error(self, code: str, message: str, span: ast.Span, **kw: str) -> None:
         self.diags.append(Diagnostic(code, message, span, **kw))
@@ -72,7 +73,7 @@ class Analyzer:
     def _dup(self, kind: str, name: str, span: ast.Span, first: ast.Span) -> None:
         self.error("E105", f"duplicate {kind} '{name}'", span, expected=f"a {kind} name declared once",
                    found=f"'{name}', first declared at {first.file}:{first.line}:{first.column}",
-                   suggestion=f"rename it or remove one of the two declarations")
+                   suggestion="rename it or remove one of the two declarations")
 
     def _collect(self, decl: ast.Declaration) -> None:
         sc = self.scope
@@ -81,7 +82,7 @@ class Analyzer:
                 if decl.name not in sc.metaclasses:
                     self.error("E101", f"'+=' extends undefined meta-class '{decl.name}'", decl.span,
                                expected="a meta-class declared earlier or in a base domain", found=decl.name,
-                               suggestion=did_you_mean(decl.name, sc.metaclasses) or f"declare it with '='")
+                               suggestion=did_you_mean(decl.name, sc.metaclasses) or "declare it with '='")
                     return
                 sc.metaclasses[decl.name] += [m for m in decl.members if m not in sc.metaclasses[decl.name]]
                 return
@@ -97,7 +98,7 @@ class Analyzer:
             else:
                 members = decl.members
             seen: set[str] = set()
-            for m, sp in zip(decl.members, decl.member_spans):
+            for m, sp in zip(decl.members, decl.member_spans, strict=False):
                 if m in seen:
                     self.error("E105", f"member '{m}' listed twice in meta-class '{decl.name}'", sp)
                 seen.add(m)
@@ -146,7 +147,10 @@ class Analyzer:
 
     # ---- checks -----------------------------------------------------------------------------
     def all_members(self) -> set[str]:
-        return {m for ms in self.scope.metaclasses.values() for m in ms}
+        """Every member of every meta-class (computed once, after collection)."""
+        if self._members is None:
+            self._members = {m for ms in self.scope.metaclasses.values() for m in ms}
+        return self._members
 
     def check_params(self, params: tuple[ast.Param, ...], owner: str) -> None:
         seen: set[str] = set()
@@ -154,7 +158,7 @@ class Analyzer:
             if prm.name in seen:
                 self.error("E106", f"duplicate parameter '{prm.name}' in {owner}", prm.span)
             seen.add(prm.name)
-            for cls, sp in zip(prm.classes, prm.class_spans):
+            for cls, sp in zip(prm.classes, prm.class_spans, strict=False):
                 if cls not in self.scope.metaclasses:
                     self.error("E101", f"undefined meta-class '{cls}'", sp,
                                expected="one of: " + ", ".join(sorted(self.scope.metaclasses)), found=cls,
@@ -171,10 +175,11 @@ class Analyzer:
     def check_literal(self, lit: ast.Literal, params: dict[str, ast.Param], where: str) -> None:
         pred = self.scope.predicates.get(lit.predicate)
         if pred is None:
+            params = f"({', '.join(chr(120 + i) for i in range(len(lit.args)))})" if lit.args else ""
             self.error("E102", f"undefined predicate '{lit.predicate}' in {where}", lit.span,
                        expected="a declared predicate", found=lit.predicate,
                        suggestion=did_you_mean(lit.predicate, self.scope.predicates)
-                       or f"declare it: predicate {lit.predicate}{'(' + ', '.join('x' * 0 + chr(120 + i) for i in range(len(lit.args))) + ')' if lit.args else ''}")
+                       or f"declare it: predicate {lit.predicate}{params}")
         elif len(pred.params) != len(lit.args):
             self.error("E201", f"predicate '{lit.predicate}' takes {len(pred.params)} argument(s), "
                        f"{len(lit.args)} given in {where}", lit.span,
@@ -239,7 +244,7 @@ class Analyzer:
         for lit in self.scope.init:
             self.check_literal(lit, {}, "init")
         for group in self.scope.exclusive:
-            for name, sp in zip(group.predicates, group.predicate_spans):
+            for name, sp in zip(group.predicates, group.predicate_spans, strict=False):
                 if name not in self.scope.predicates:
                     self.error("E102", f"undefined predicate '{name}' in exclusive group", sp,
                                expected="a declared predicate", found=name,
@@ -299,14 +304,15 @@ class Analyzer:
                 missing = "instruction templates ('say')" if not task.say else "goal conditions ('goal')"
                 self.error("E404", f"task '{task.name}' has no {missing}", task.span,
                            expected="say \"...\" and goal ... clauses", found=f"no {missing.split(' (')[0]}")
-            for text, sp in zip(task.say, task.say_spans):
+            for text, sp in zip(task.say, task.say_spans, strict=False):
                 self.check_template(re.sub(r"\{(a|an|the) ", "{", text), params, sp, f"task '{task.name}'")
             for lit in task.goal:
                 self.check_literal(lit, params, f"the goal of task '{task.name}'")
                 if lit.predicate in sc.predicates and (lit.predicate, lit.positive) not in achievable:
-                    self.error("E401", f"goal '{'' if lit.positive else 'not '}{lit.predicate}' of task "
+                    sign = "" if lit.positive else "not "
+                    self.error("E401", f"goal '{sign}{lit.predicate}' of task "
                                f"'{task.name}' is achieved by no subtask", lit.span,
-                               expected=f"a subtask whose effects include {'' if lit.positive else 'not '}{lit.predicate}(...)",
+                               expected=f"a subtask whose effects include {sign}{lit.predicate}(...)",
                                found="none", suggestion="add the effect to a subtask or drop the goal")
             for call in task.critical:
                 sub = sc.subtasks.get(call.name)
@@ -321,7 +327,7 @@ class Analyzer:
                                expected=f"{sub.name}({', '.join(p.name for p in sub.params)})",
                                found=f"{call.name}({', '.join(t.text() for t in call.args)})")
                     continue
-                for term, sp in zip(call.args, sub.params):
+                for term, sp in zip(call.args, sub.params, strict=False):
                     self.check_term(term, params, f"the critical subtasks of '{task.name}'", wildcard=True)
                     self.check_class_match(term, sp, params, call)
 

@@ -2,8 +2,9 @@
 
 The paper's LLM-assisted transition analysis, made safe for a small model: the model (bundled
 SmolLM2-135M-Instruct, greedy) writes `pre: ... / post: ...` under a grammar that admits only the domain's
-declared predicates, with the right arity, over the skill's parameters (and the constants of its steps). The
-proposal is repaired (duplicates and contradictions dropped), written as .gt text, and compiled together with
+declared predicates, with the right arity, over the skill's parameters (and the constants of its steps) whose
+meta-classes fit how the domain uses each predicate. The proposal is repaired (duplicates, contradictions and
+effects that repeat a precondition dropped), written as .gt text, and compiled together with
 the domain (a temporary file that extends it). Only a proposal that compiles is printed as a suggestion, with
 the task-graph edges it would add; otherwise gtc says why the model's proposals did not check.
 
@@ -181,16 +182,47 @@ def model_dir(model: str | None) -> Path:
     return path
 
 
-def interface_grammar(domain: Domain, skill: Skill) -> str:
-    """EBNF (xgrammar) of `pre: LITS\\npost: LITS\\n` over declared predicates and the skill's terms."""
-    args = [*skill.param_names, *skill.constants()]
-    arg = " | ".join(f'"{a}"' for a in args) if args else '"_"'
-    atoms = []
+def _members(domain: Domain, classes: tuple[str, ...]) -> frozenset[str]:
+    return frozenset(m for c in classes for m in domain.metaclass_by_name[c].members)
+
+
+def argument_options(domain: Domain, skill: Skill) -> dict[str, list[list[str]]]:
+    """Per predicate and argument position, the skill's terms that fit: those sharing members with what the
+    domain's subtasks put there (`is_on(x)` is only ever said of switchables, so not of clothes)."""
+    used: dict[tuple[str, int], set[str]] = defaultdict(set)
+    for sub in domain.subtasks:
+        classes = {p.name: p.classes for p in sub.params}
+        for lit in (*sub.pre, *sub.post):
+            for i, t in enumerate(lit.args):
+                if t.kind == "param" and not t.suffix:
+                    used[(lit.predicate, i)] |= _members(domain, classes[t.value])
+                elif t.kind == "const":
+                    used[(lit.predicate, i)].add(t.value)
+    terms = {p: _members(domain, c) for p, c in skill.params} | {c: frozenset({c}) for c in skill.constants()}
+    out = {}
     for p in domain.predicates:
-        if not p.params:
-            atoms.append(f'"{p.name}"')
-        elif args:
-            atoms.append(f'"{p.name}(" arg' + ' ", " arg' * (len(p.params) - 1) + ' ")"')
+        positions = []
+        for i in range(len(p.params)):
+            seen = used.get((p.name, i))
+            positions.append([t for t, m in terms.items() if not seen or m & seen])
+        if all(positions):
+            out[p.name] = positions
+    return out
+
+
+def interface_grammar(domain: Domain, skill: Skill) -> str:
+    """EBNF (xgrammar) of `pre: LITS\npost: LITS\n` over declared predicates and the skill's terms that fit."""
+    options = argument_options(domain, skill)
+    rules, atoms = [], []
+    for pred, positions in options.items():
+        if not positions:
+            atoms.append(f'"{pred}"')
+            continue
+        parts = []
+        for i, terms in enumerate(positions):
+            rules.append(f"arg_{pred}_{i} ::= " + " | ".join(f'"{t}"' for t in terms))
+            parts.append(f"arg_{pred}_{i}")
+        atoms.append(f'"{pred}(" ' + ' ", " '.join(parts) + ' ")"')
     more = ' (", " lit)?' * (MAX_LITERALS - 1)
     return "\n".join([  # an effect list starts with a positive literal: a skill makes something true
         'root ::= "pre: " pre "\\npost: " post "\\n"',
@@ -199,7 +231,7 @@ def interface_grammar(domain: Domain, skill: Skill) -> str:
         f"post ::= atom{more}",
         'lit ::= "not " atom | atom',
         "atom ::= " + " | ".join(atoms),
-        f"arg ::= {arg}",
+        *rules,
     ])
 
 
@@ -281,7 +313,7 @@ def repair(domain: Domain, skill: Skill, raw: str) -> Proposal:
         key, _, body = line.partition(":")
         if key.strip() in sections and not sections[key.strip()]:
             sections[key.strip()] = body
-    arity = {p.name: len(p.params) for p in domain.predicates}
+    options = argument_options(domain, skill)
     terms = set(skill.param_names) | set(skill.constants())
     notes: list[str] = []
     out = {}
@@ -293,9 +325,11 @@ def repair(domain: Domain, skill: Skill, raw: str) -> Proposal:
                                                                     if a.strip())
             if pred == "none" and not args:
                 continue
-            if arity.get(pred) != len(args) or not set(args) <= terms:
+            fits = pred in options and len(options[pred]) == len(args) and all(
+                a in ok for a, ok in zip(args, options[pred], strict=True))
+            if not fits:
                 notes.append(f"dropped {m.group(0).strip()!r} from {key} (not a declared predicate over "
-                             f"{', '.join(sorted(terms)) or 'no terms'})")
+                             f"{', '.join(sorted(terms)) or 'no terms'} of fitting classes)")
                 continue
             atom = (pred, args)
             if atom in seen:
@@ -305,15 +339,15 @@ def repair(domain: Domain, skill: Skill, raw: str) -> Proposal:
             seen[atom] = not neg
             lits.append(("not " if neg else "") + pred + (f"({', '.join(args)})" if args else ""))
         out[key] = tuple(lits)
-    return Proposal(out["pre"], out["post"], raw, tuple(notes))
+    post = tuple(x for x in out["post"] if x not in out["pre"])
+    notes += [f"dropped {x!r} from post: it is already a precondition" for x in out["post"] if x in out["pre"]]
+    return Proposal(out["pre"], post, raw, tuple(notes))
 
 
 def check(path: Path, skill: Skill, proposal: Proposal):
     """Compile the domain with the candidate appended; (domain or None, problems as text)."""
     if not proposal.post:
         return None, ["the proposal has no effects, so the skill would change nothing"]
-    if set(proposal.post) <= set(proposal.pre):
-        return None, ["the effects only repeat the preconditions, so the skill would change nothing"]
     with tempfile.TemporaryDirectory(prefix="gtc-suggest-") as tmp:
         cand = Path(tmp) / f"{path.stem}_{skill.name}.gt"
         header = f'domain {skill.name.lower()}_candidate "candidate {skill.name}"\nextends "{path.resolve()}"\n\n'

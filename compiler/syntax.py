@@ -21,7 +21,9 @@ TOP_LEVEL_KEYWORDS = (
     "domain", "extends", "import", "metaclass", "predicate", "init", "exclusive",
     "subtask", "allow", "forbid", "target", "translate", "task",
 )
-RESERVED = set(TOP_LEVEL_KEYWORDS) | {"pre", "post", "none", "not", "say", "goal", "critical", "action", "from", "data", "key"}
+RESERVED = set(TOP_LEVEL_KEYWORDS) | {
+    "pre", "post", "none", "not", "say", "goal", "critical", "action", "from", "data", "key",
+}
 
 TERMINAL_NAMES = {
     "NAME": "a name", "STRING": "a string", "LPAR": "'('", "RPAR": "')'", "LBRACE": "'{'",
@@ -142,7 +144,7 @@ def _chunks(text: str) -> list[tuple[int, int]]:
         offset += len(raw)
     if not starts or starts[0] != 0:
         starts.insert(0, 0)
-    bounds = starts + [len(text)]
+    bounds = [*starts, len(text)]
     return [(bounds[i], bounds[i + 1]) for i in range(len(bounds) - 1) if bounds[i] < bounds[i + 1]]
 
 

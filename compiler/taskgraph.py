@@ -28,6 +28,7 @@ class Universe:
     exclusive: dict[str, int] = field(default_factory=dict)
     member_classes: dict[str, frozenset[str]] = field(default_factory=dict)
     overlap: dict[str, frozenset[str]] = field(default_factory=dict)
+    members: frozenset[str] = frozenset()
 
     @classmethod
     def build(cls, classes: dict[str, Iterable[str]], exclusive: Iterable[Iterable[str]] = ()) -> Universe:
@@ -42,7 +43,7 @@ class Universe:
                 overlap[c] |= owners
         groups = {pred: i for i, group in enumerate(exclusive) for pred in group}
         return cls(sets, groups, {m: frozenset(v) for m, v in member_classes.items()},
-                   {c: frozenset(v) for c, v in overlap.items()})
+                   {c: frozenset(v) for c, v in overlap.items()}, frozenset(member_classes))
 
     def domain(self, class_names: Sequence[str]) -> frozenset[str]:
         if len(class_names) == 1:
@@ -121,7 +122,7 @@ def _domains(universe: Universe, p: Subtask, q: Subtask, lits: Iterable[Literal]
     for side, sub in (("p", p), ("q", q)):
         for prm in sub.params:
             doms[(side, prm.name)] = universe.domain(prm.classes)
-    everything = frozenset(universe.member_classes)
+    everything = universe.members
     for side, sub in (("p", p), ("q", q)):
         classes = {prm.name: prm.classes for prm in sub.params}
         for lit in (*sub.pre, *sub.post):
@@ -155,7 +156,7 @@ class Transition:
 
 def _same_atom(u: Unifier, lit: Literal, s: Literal) -> bool:
     return (lit.predicate == s.predicate and len(lit.args) == len(s.args)
-            and all(u.same(_key("q", a), _key("p", b)) for a, b in zip(lit.args, s.args)))
+            and all(u.same(_key("q", a), _key("p", b)) for a, b in zip(lit.args, s.args, strict=False)))
 
 
 def _conflict(universe: Universe, u: Unifier, lit: Literal, s: Literal) -> bool:
@@ -168,17 +169,21 @@ def _conflict(universe: Universe, u: Unifier, lit: Literal, s: Literal) -> bool:
     return group is not None and universe.exclusive.get(s.predicate) == group and not _same_atom(u, lit, s)
 
 
-def compatibility(universe: Universe, p: Subtask, q: Subtask, max_leaves: int = 4096) -> Transition:
-    """Decide p -> q by transition compatibility; returns the best binding and per-literal checks."""
+def compatibility(universe: Universe, p: Subtask, q: Subtask, max_leaves: int = 4096,
+                  explain: bool = True) -> Transition:
+    """Decide p -> q by transition compatibility; returns the best binding and per-literal checks
+    (`explain=False`: no checks for a pair where p yields none of q's preconditions, as graph building needs)."""
     if not q.pre:
         return Transition(True, "compatibility", {}, (), f"{q.name} has no preconditions")
     state = post_state(p)
-    consts = [t for lit in (*state, *q.pre) for t in lit.args if t.kind == "const"]
-    base = Unifier(_domains(universe, p, q, (*state, *q.pre), consts))
     options: list[list[int]] = []
     for lit in q.pre:
-        options.append([i for i, s in enumerate(state)
-                        if s.predicate == lit.predicate and s.positive == lit.positive and len(s.args) == len(lit.args)])
+        options.append([i for i, s in enumerate(state) if s.predicate == lit.predicate
+                        and s.positive == lit.positive and len(s.args) == len(lit.args)])
+    if not explain and not any(options):
+        return Transition(False, "", {}, (), f"{p.name} establishes no precondition of {q.name}")
+    consts = [t for lit in (*state, *q.pre) for t in lit.args if t.kind == "const"]
+    base = Unifier(_domains(universe, p, q, (*state, *q.pre), consts))
     best: tuple[tuple[int, int], Unifier, tuple[int | None, ...]] | None = None
     q_terms = {("q", prm.name) for prm in q.params} | {_key("c", t) for lit in q.pre for t in lit.args
                                                         if t.kind == "const"}
@@ -203,10 +208,10 @@ def compatibility(universe: Universe, p: Subtask, q: Subtask, max_leaves: int = 
         lit = q.pre[i]
         for si in options[i]:
             trial = u.copy()
-            if all(trial.union(_key("q", a), _key("p", b)) for a, b in zip(lit.args, state[si].args)):
-                if not violations(trial):
-                    search(i + 1, trial, chosen + (si,))
-        search(i + 1, u, chosen + (None,))
+            pairs = zip(lit.args, state[si].args, strict=False)
+            if all(trial.union(_key("q", a), _key("p", b)) for a, b in pairs) and not violations(trial):
+                search(i + 1, trial, (*chosen, si))
+        search(i + 1, u, (*chosen, None))
 
     search(0, base, ())
     if best is not None:
@@ -214,7 +219,7 @@ def compatibility(universe: Universe, p: Subtask, q: Subtask, max_leaves: int = 
         checks = tuple(
             Check(lit.text(), "established" if si is not None else "open",
                   f"{p.name}: {state[si].text()}" if si is not None else "")
-            for lit, si in zip(q.pre, chosen))
+            for lit, si in zip(q.pre, chosen, strict=False))
         return Transition(True, "compatibility", u.binding(p, q), checks)
     # No edge: explain each precondition under the identity-free binding (q's parameters fresh).
     checks = []
@@ -299,7 +304,7 @@ def build_edges(universe: Universe, subtasks: Sequence[Subtask], overrides: Sequ
         p = subtasks[pi]
         for qi in sorted(qis | set(no_pre)):
             q = subtasks[qi]
-            tr = compatibility(universe, p, q)
+            tr = compatibility(universe, p, q, explain=False)
             if tr.edge:
                 edges[(p.name, q.name)] = Edge(
                     source=p.name, target=q.name, origin="compatibility", binding=tr.binding,
@@ -312,7 +317,7 @@ def build_edges_naive(universe: Universe, subtasks: Sequence[Subtask], overrides
     edges: dict[tuple[str, str], Edge] = {}
     for p in subtasks:
         for q in subtasks:
-            tr = compatibility(universe, p, q)
+            tr = compatibility(universe, p, q, explain=False)
             if tr.edge:
                 edges[(p.name, q.name)] = Edge(source=p.name, target=q.name, origin="compatibility",
                                                binding=tr.binding)
@@ -344,11 +349,12 @@ def explain(domain: Domain, source: str, target: str) -> Transition:
     for ov in domain.overrides:
         hits = ov.source in ("*", source) and ov.target in ("*", target)
         if hits and ov.kind == "forbid":
+            why = f": {ov.reason}" if ov.reason else ""
             return Transition(False, "forbid", tr.binding, tr.checks,
-                              f"forbidden by 'forbid {ov.source} -> {ov.target}'" + (f": {ov.reason}" if ov.reason else ""))
+                              f"forbidden by 'forbid {ov.source} -> {ov.target}'{why}")
     if not tr.edge:
         for ov in domain.overrides:
             if ov.kind == "allow" and ov.source in ("*", source) and ov.target in ("*", target):
-                return Transition(True, "allow", {}, tr.checks,
-                                  f"allowed by 'allow {ov.source} -> {ov.target}'" + (f": {ov.reason}" if ov.reason else ""))
+                why = f": {ov.reason}" if ov.reason else ""
+                return Transition(True, "allow", {}, tr.checks, f"allowed by 'allow {ov.source} -> {ov.target}'{why}")
     return tr

@@ -2,7 +2,12 @@
 # LoRA on the top 8 of 30 decoder layers (the backward pass stays out of the lower 22: CPU time per step).
 model: null
 dtype: float32
-lora: {r: 16, alpha: 32, dropout: 0.0, target_modules: all-linear, layers: [22, 23, 24, 25, 26, 27, 28, 29]}
+lora:
+  r: 16
+  alpha: 32
+  dropout: 0.0
+  target_modules: [q_proj, k_proj, v_proj, o_proj, gate_proj, up_proj, down_proj]
+  layers: [22, 23, 24, 25, 26, 27, 28, 29]
 ablation: null
 one_shot: true
 seed: 0

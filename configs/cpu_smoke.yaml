@@ -5,7 +5,7 @@ lora:                  # LoRA on the top 4 of 30 decoder layers keeps the CPU ba
   r: 8
   alpha: 16
   dropout: 0.0
-  target_modules: all-linear
+  target_modules: [q_proj, k_proj, v_proj, o_proj, gate_proj, up_proj, down_proj]  # a list when `layers` is set
   layers: [26, 27, 28, 29]
 ablation: null         # full GRPO; or a row of tab:ablation_grpo, e.g. no_edge
 one_shot: true         # the domain's one-shot example keeps the format reward varying

@@ -124,13 +124,15 @@ class Executor:
     """Runs subtasks in one world. Keeps memory across subtasks of a plan (unless `memory=False`)."""
 
     def __init__(self, world: AlfredWorld, domain: Domain | None = None, *, memory: bool = True,
-                 step_budget: int = 600, max_search: int = 60, target: str = "alfred") -> None:
+                 step_budget: int = 600, max_search: int = 60, target: str = "alfred",
+                 search_closed: bool = True) -> None:
         if domain is None:
             from graphthink.domain import load_domain
 
             domain = load_domain()
         self.world, self.domain, self.memory = world, domain, memory
         self.step_budget, self.max_search = step_budget, max_search
+        self.search_closed = search_closed  # False: the search only looks, it does not open closed containers
         self.table = domain.translations[target]
         self.trace: list[TraceEntry] = []
         self.events: list[ExecutionEvent] = []
@@ -415,7 +417,7 @@ class Executor:
             found = self._visible(t, exclude)
             if found is not None:
                 return found
-            for rid in w.receptacles_at(loc):
+            for rid in w.receptacles_at(loc) if self.search_closed else ():
                 r = w.receptacles[rid]
                 if r.openable and rid not in w.opened and r.type in hosts:
                     self._note(f"opened {rid} to look for {t}")

@@ -10,9 +10,9 @@ asked (subtask-completion trigger) and every escalated executor event calls it t
 trigger); each trigger can be switched off. A run is bounded: at most `max_subtasks` executed subtasks,
 the executor's low-level step budget, and the replanner's revision budget; the reason it stopped is kept.
 
-The low-level policy here does not open closed containers while searching (`search_closed=False`): as in the
-paper, looking inside the fridge for a missing potato is a replanning decision (Fig. "error-triggered
-replanning"), so the executor's not-found event reaches the replanner.
+The low-level policy here does not open closed containers while searching (the executor's
+`search_closed=False`): as in the paper, looking inside the fridge for a missing potato is a replanning
+decision (Fig. "error-triggered replanning"), so the executor's not-found event reaches the replanner.
 """
 
 from __future__ import annotations
@@ -21,8 +21,9 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 from compiler.ir import Domain
+from graphthink.ablations import ABLATIONS, LoopConfig, ablation
 from graphthink.envs.alfred import Action, AlfredWorld, Feedback, PerceptionNoise
-from graphthink.executor import BUDGET, CLOSE, OPEN, ExecutionEvent, Executor, SubtaskResult
+from graphthink.executor import BUDGET, OPEN, ExecutionEvent, Executor, SubtaskResult
 from graphthink.memory.alfred import WorldPerception
 from graphthink.memory.graph import Change
 from graphthink.memory.memory import SceneGraphMemory, build_memory
@@ -31,27 +32,7 @@ from graphthink.plan import Step
 from graphthink.replanning.decision import LOW_LEVEL_ERROR, SUBTASK_DONE, Decision, Trigger
 from graphthink.replanning.replanner import Replanner
 
-MAX_SUBTASKS = 40
-
-
-@dataclass(frozen=True)
-class LoopConfig:
-    replan_low: bool = True  # low-level error trigger
-    replan_high: bool = True  # subtask-completion trigger
-    executor_memory: bool = True  # the memory-aware low-level policy (paper 3.2)
-    search_closed: bool = False  # may the low-level search open closed containers by itself
-    max_subtasks: int = MAX_SUBTASKS
-    step_budget: int = 600
-    max_nodes: int = 20
-
-
-ABLATIONS: dict[str, LoopConfig] = {
-    "full": LoopConfig(),
-    "no_replan": LoopConfig(replan_low=False, replan_high=False),
-    "no_replan_low": LoopConfig(replan_low=False),
-    "no_replan_high": LoopConfig(replan_high=False),
-    "no_memory": LoopConfig(executor_memory=False),
-}
+__all__ = ["ABLATIONS", "Episode", "LoopConfig", "Trace", "ablation", "make_executor", "run_episode"]
 
 
 @dataclass(frozen=True)
@@ -122,30 +103,9 @@ class ObservedWorld:
         return getattr(self._world, name)
 
 
-class _NoOpenSearch(Executor):
-    """The executor's policy, except that its search does not open closed containers (see the module doc):
-    the recovery Open/Close actions of `_explore` are dropped; everything else is the executor's own."""
-
-    _searching = False
-
-    def _explore(self, t, exclude):
-        self._searching = True
-        n_notes = len(self._notes)
-        try:
-            return super()._explore(t, exclude)
-        finally:
-            self._searching = False
-            self._notes[n_notes:] = [n for n in self._notes[n_notes:] if not n.startswith("opened ")]
-
-    def _act(self, action: Action, recovery: bool = False, must: bool = True) -> Feedback:
-        if self._searching and recovery and action.name in (OPEN, CLOSE):
-            return Feedback(action, False, "the search does not open containers", "", 0, (), self.world.location)
-        return super()._act(action, recovery, must)
-
-
-def make_executor(world: ObservedWorld, domain: Domain, cfg: LoopConfig) -> Executor:
-    cls = Executor if cfg.search_closed else _NoOpenSearch
-    return cls(world, domain, memory=cfg.executor_memory, step_budget=cfg.step_budget)  # type: ignore[arg-type]
+def make_executor(world: ObservedWorld | AlfredWorld, domain: Domain, cfg: LoopConfig) -> Executor:
+    return Executor(world, domain, memory=cfg.executor_memory, step_budget=cfg.step_budget,  # type: ignore[arg-type]
+                    search_closed=cfg.search_closed)
 
 
 def _type_of(world: AlfredWorld, name: str) -> str:
@@ -214,7 +174,7 @@ def run_episode(domain: Domain, vocab: Vocabulary, episode: Episode, replanner: 
     reason = ""
     while True:
         if i >= len(plan):
-            reason = "plan finished"
+            reason = "plan finished" if executed else "the initial plan is empty"
             break
         if executed >= cfg.max_subtasks:
             reason = f"gave up: {cfg.max_subtasks} subtasks executed without finishing the plan"
@@ -284,11 +244,3 @@ def _record(res: SubtaskResult, changes: Sequence[Change]) -> SubtaskRecord:
         ev = res.event
         event = {"kind": ev.kind, "error": ev.error, "message": ev.message, "action": ev.action}
     return SubtaskRecord(res.index, res.step.text(), res.ok, actions, event, [c.text() for c in changes])
-
-
-def ablation(name: str) -> LoopConfig:
-    """The loop configuration of a named ablation (see ABLATIONS); ValueError names the known ones."""
-    if name not in ABLATIONS:
-        raise ValueError(f"unknown ablation '{name}' (known: {', '.join(ABLATIONS)})")
-    return ABLATIONS[name]
-

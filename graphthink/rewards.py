@@ -25,21 +25,18 @@ TRL reward callables. Definitions of the corner cases (documented in docs/traini
 from __future__ import annotations
 
 import json
-import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from compiler.backends.rewards import reward_spec
 from compiler.ir import Domain
-from graphthink.plan import MAX_COMPLETION_CHARS, Step, _step_from, completion_text
+from graphthink.plan import _ANSWER, _XML, MAX_COMPLETION_CHARS, Step, _step_from, completion_text
 from graphthink.semantics import canonical
 
-_XML = re.compile(r"^\s*<think>(?P<think>.*?)</think>\s*<answer>(?P<answer>.*?)</answer>\s*$", re.DOTALL)
-_ANSWER = re.compile(r"<answer>(?P<answer>.*?)</answer>", re.DOTALL)
+# The contract's own regexes (graphthink.plan): the rewards read a completion exactly as the planner does.
 _SCAN = json.JSONDecoder().scan_once  # the C scanner behind json.loads, without its two regex passes
 _JSON_WS = " \t\n\r"
-_STEP = re.compile(r"^\s*(?P<action>[A-Za-z_]\w*)\s*\((?P<args>[^()]*)\)\s*$")
 
 COMPONENTS = ("fmt", "node", "edge", "inst")
 INST_MODES = ("two_stage", "critical_only", "gt_only")
@@ -78,16 +75,28 @@ class _StepInfo:
     objects: tuple[tuple[tuple[str, ...], str], ...]  # ((param classes), object name)
 
 
+@dataclass(frozen=True, eq=False, slots=True)
+class _Plan:
+    """What a plan's step list means independently of the row: its nodes, canonical steps, typed objects
+    (deduplicated, in order) and R_edge."""
+
+    infos: tuple[_StepInfo, ...]
+    canon: tuple
+    objects: tuple[tuple[tuple[str, ...], str], ...]
+    edge: float
+
+
 class _EnvView:
     """env_objects as sets, with a memo of (param classes, name) -> (class, name, valid)."""
 
-    __slots__ = ("_members", "memo", "sets", "source")
+    __slots__ = ("_members", "memo", "nodes", "sets", "source")
 
     def __init__(self, source: Any, members: Mapping[str, frozenset[str]]):
         self.source = source
         env = json.loads(source) if isinstance(source, str) else (source or {})
         self.sets = {c: frozenset(v or ()) for c, v in env.items()}
         self.memo: dict[tuple[tuple[str, ...], str], tuple[str, str, bool]] = {}
+        self.nodes: dict[tuple, float] = {}  # plan -> R_node in this environment
         self._members = members
 
     def resolve(self, key: tuple[tuple[str, ...], str]) -> tuple[str, str, bool]:
@@ -102,15 +111,30 @@ class _EnvView:
         self.memo[key] = out
         return out
 
+    def node_reward(self, objects: tuple[tuple[tuple[str, ...], str], ...]) -> float:
+        """R_node: per-class validity rate over the set of typed objects, classes weighted 1/k."""
+        if not objects:
+            return 0.0
+        memo, resolve = self.memo, self.resolve
+        seen = {memo.get(key) or resolve(key) for key in objects}
+        total: dict[str, int] = {}
+        valid: dict[str, int] = {}
+        for cls, _name, ok in seen:
+            total[cls] = total.get(cls, 0) + 1
+            if ok:
+                valid[cls] = valid.get(cls, 0) + 1
+        return sum(valid.get(c, 0) / n for c, n in total.items()) / len(total)
+
 
 class _Target:
     """A row's GT plan (canonical) and critical patterns."""
 
-    __slots__ = ("crit", "gt")
+    __slots__ = ("crit", "gt", "inst")
 
     def __init__(self, gt: tuple, crit: tuple[tuple[str, tuple[tuple[int, str], ...], int], ...]):
         self.gt = gt
         self.crit = crit
+        self.inst: dict[tuple, float] = {}  # plan -> R_inst for this row
 
 
 class RewardScorer:
@@ -133,6 +157,7 @@ class RewardScorer:
             self._succ[self._index[src]] |= 1 << self._index[dst]
         self._members = {c: frozenset(m) for c, m in self.spec["metaclasses"].items()}
         self._steps: dict[str, _StepInfo] = {}
+        self._plans: dict[tuple, _Plan] = {}
         self._envs: dict[int | str, _EnvView] = {}
         self._targets: dict[tuple, _Target] = {}
         self._memo: tuple | None = None
@@ -157,11 +182,7 @@ class RewardScorer:
             if info is None:
                 if len(self._steps) > 200_000:
                     self._steps.clear()
-                m = _STEP.match(item)
-                step = None
-                if m is not None:
-                    step = Step(m.group("action"), tuple(a.strip() for a in m.group("args").split(",") if a.strip()))
-                info = self._steps[item] = self._step_info(step, item)
+                info = self._steps[item] = self._step_info(Step.parse(item), item)
             return info
         return self._step_info(_step_from(item), json.dumps(item)[:80])
 
@@ -251,12 +272,35 @@ class RewardScorer:
         items = data["high_level"]
         if type(items) is not list or not items:
             return fmt, 0.0, 0.0, 0.0
+        try:  # content-addressed: a plan seen before (any completion, any row) is not re-analysed
+            key: tuple | None = tuple(items)
+            plan = self._plans.get(key)
+        except TypeError:  # steps written as lists/objects
+            key, plan = None, None
+        if plan is None:
+            plan = self._plan(items)
+            if key is not None:
+                if len(self._plans) > 100_000:
+                    self._plans.clear()
+                self._plans[key] = plan
+        node = view.nodes.get(key) if key is not None else None
+        if node is None:
+            node = view.node_reward(plan.objects)
+            if key is not None:
+                view.nodes[key] = node
+        inst = target.inst.get(key) if key is not None else None
+        if inst is None:
+            inst = self._inst(plan, target)
+            if key is not None:
+                target.inst[key] = inst
+        return fmt, node, plan.edge, inst
+
+    def _plan(self, items: list) -> _Plan:
         cache, slow = self._steps, self._info
         infos = []
         for item in items:
             info = cache.get(item) if type(item) is str else None
             infos.append(info if info is not None else slow(item))
-
         # R_edge: product over adjacent pairs of [both nodes] x [edge]
         succ = self._succ
         prev = infos[0].node
@@ -268,36 +312,20 @@ class RewardScorer:
                     edge = 0.0
                     break
                 prev = cur
+        objects = tuple(dict.fromkeys(k for info in infos for k in info.objects))
+        return _Plan(tuple(infos), tuple(info.canon for info in infos), objects, edge)
 
-        # R_node: per-class validity rate over the set of typed objects, classes weighted 1/k
-        memo, resolve = view.memo, view.resolve
-        seen = set()
-        for info in infos:
-            for key in info.objects:
-                seen.add(memo.get(key) or resolve(key))
-        node = 0.0
-        if seen:
-            total: dict[str, int] = {}
-            valid: dict[str, int] = {}
-            for cls, _name, ok in seen:
-                total[cls] = total.get(cls, 0) + 1
-                if ok:
-                    valid[cls] = valid.get(cls, 0) + 1
-            node = sum(valid.get(c, 0) / n for c, n in total.items()) / len(total)
-
-        # R_inst: exact GT match (1.0) or coverage of every critical step (0.5)
-        canon = tuple(info.canon for info in infos)
+    def _inst(self, plan: _Plan, target: _Target) -> float:
+        """R_inst: exact GT match (1.0) or coverage of every critical step (0.5); ablation modes."""
         mode = self.inst_mode
-        if canon == target.gt and mode != "critical_only":
-            inst = 1.0
-        elif mode == "gt_only" or not self._covers(infos, target.crit):
-            inst = 0.0
-        else:
-            inst = 1.0 if mode == "critical_only" else 0.5
-        return fmt, node, edge, inst
+        if mode != "critical_only" and plan.canon == target.gt:
+            return 1.0
+        if mode == "gt_only" or not self._covers(plan.infos, target.crit):
+            return 0.0
+        return 1.0 if mode == "critical_only" else 0.5
 
     @staticmethod
-    def _covers(infos: list[_StepInfo], crit: tuple) -> bool:
+    def _covers(infos: tuple[_StepInfo, ...], crit: tuple) -> bool:
         """Every critical step matched by some node step of the plan (unnamed args match anything)."""
         if not crit:
             return False

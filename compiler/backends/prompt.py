@@ -112,8 +112,9 @@ def _apply(counts: dict[tuple, int], sub: Subtask, binding: Mapping[str, str]) -
 
 
 def shortest_plan(domain: Domain, task: TaskType, args: Mapping[str, str], objects: Sequence[str],
-                  max_depth: int = 6) -> list[tuple[str, tuple[str, ...]]] | None:
-    """Breadth-first search over ground states for the shortest graph path reaching the task goal."""
+                  max_depth: int = 6, max_states: int = 3_000) -> list[tuple[str, tuple[str, ...]]] | None:
+    """Breadth-first search over ground states for the shortest graph path reaching the task goal
+    (None when none within `max_depth` steps and `max_states` visited states)."""
     classes = {m.name: set(m.members) for m in domain.metaclasses}
     init: dict[tuple, int] = {lit.ground({}): 1 for lit in domain.init if lit.positive}
     if any(p.name == "exists" for p in domain.predicates):
@@ -143,6 +144,8 @@ def shortest_plan(domain: Domain, task: TaskType, args: Mapping[str, str], objec
             if nxt in seen:
                 continue
             seen.add(nxt)
+            if len(seen) > max_states:
+                return None
             frontier.append((nxt, sub.name, (*plan, (sub.name, tuple(binding[p.name] for p in sub.params)))))
     return None
 
@@ -167,6 +170,8 @@ def _examples(domain: Domain) -> tuple[dict, ...]:
         return hit[1]
     out = []
     for task in domain.tasks:
+        if sum(lit.count for lit in task.goal) > 3:  # a worked example should be short; long ones need deep search
+            continue
         rng = random.Random(task.name)
         args: dict[str, str] = {}
         for p in task.params:

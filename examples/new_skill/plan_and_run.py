@@ -12,6 +12,7 @@ from pathlib import Path
 from graphthink.datasets.virtualhome import load_tasks
 from graphthink.domain import load_domain
 from graphthink.envs.virtualhome.evaluate import judge, planner_view
+from graphthink.plan import Step
 from graphthink.planner import Planner, make_backend
 
 HERE = Path(__file__).resolve().parent
@@ -21,7 +22,7 @@ def main() -> int:
     domain = load_domain(HERE / "virtualhome_dress.gt")
     task = next(t for t in load_tasks(["Listen to music"]) if t.id == "415_1")
     env, initial = planner_view(domain, task)
-    instruction = "Find the headset, grab it and put it on your head."
+    instruction = "Put on the headset."
     print(f"instruction: {instruction}\nobjects: {env}")
     planner = Planner(domain, make_backend("transformers", None), strategy="task_graph", constrained=True,
                       verify=True, max_iterations=3, max_new_tokens=96)
@@ -29,11 +30,21 @@ def main() -> int:
     print(f"plan ({result.iterations} generation(s), verified: {result.valid}):")
     for step in result.plan:
         print(f"  {step.text()}")
-    j = judge(domain, task, result.plan)
-    print("VirtualHome script:\n  " + "\n  ".join(j.script))
-    print(f"goal {task.goal['goal']}: {'satisfied' if j.success else 'NOT satisfied'}"
+    planned = report(domain, task, result.plan)
+    # The task type's critical subtasks (get_dressed: PickUp(c), Dress(c)) as a plan, for comparison.
+    critical = [Step(c.subtask, tuple("headset" if a.kind == "param" else a.value for a in c.args))
+                for c in domain.task_by_name["get_dressed"].critical]
+    print(f"critical subtasks of get_dressed: {', '.join(s.text() for s in critical)}")
+    report(domain, task, critical)
+    return 0 if planned else 1
+
+
+def report(domain, task, steps) -> bool:
+    j = judge(domain, task, steps)
+    print("  VirtualHome script: " + ("; ".join(j.script) or "(none)"))
+    print(f"  goal {task.goal['goal']}: {'satisfied' if j.success else 'NOT satisfied'}"
           + (f" ({j.error}: {j.message})" if j.error else (f"; unmet {list(j.unmet)}" if j.unmet else "")))
-    return 0 if j.success else 1
+    return j.success
 
 
 if __name__ == "__main__":

@@ -18,7 +18,7 @@ REPLANNERS = ("rule", "llm")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from graphthink.loop import ABLATIONS
+    from graphthink.ablations import ABLATIONS
 
     p = sub.add_parser("run", help="run the closed loop (plan, execute, replan) in a world and print the trace",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import random
 import zlib
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 from tqdm import tqdm
@@ -141,7 +141,3 @@ def generate(spec: Spec, n: int, seed: int = 0, progress: bool = True, stats: St
     if produced < n:
         raise RuntimeError(f"dataset {spec.name}: only {produced} of {n} tasks are feasible "
                            f"(rejections: {stats.rejected})")
-
-
-def generate_all(names: Sequence[str], seed: int = 0) -> dict[str, list[Row]]:
-    return {name: list(generate(spec_for(name), DEFAULT_N[name], seed)) for name in names}

@@ -60,15 +60,3 @@ def _fix_article(det: str, word: str) -> str:
     an = word[:1].lower() in "aeiou" and not word.isupper()
     new = ("an" if an else "a") if det.lower() in ("a", "an") else det
     return (new.capitalize() if det[:1].isupper() else new) + " " + word
-
-
-def join_sentences(parts: list[str], style: int) -> str:
-    """Join component instructions into one: ", and", "First ... Then ...", "... After that, ..."."""
-    bare = [p.rstrip(". ") for p in parts]
-    low = [b[:1].lower() + b[1:] for b in bare]
-    if style % 3 == 0:
-        return (", ".join([bare[0], *low[1:-1]]) + (", and " if len(bare) > 1 else "") + low[-1] + ".") \
-            if len(bare) > 1 else bare[0] + "."
-    if style % 3 == 1:
-        return "First, " + low[0] + ". " + " ".join(f"Then, {x}." for x in low[1:])
-    return bare[0] + ". " + " ".join(f"After that, {x}." for x in low[1:])

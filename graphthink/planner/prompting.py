@@ -122,8 +122,10 @@ class PromptBuilder:
         self.template = prompt_template(domain, strategy)
         self.correction = correction_template(domain)
         self.example_objects = example_objects
-        self.examples = list(examples) if examples else [
-            Example(e["instruction"], tuple(e["steps"]), e["objects"]) for e in domain_examples(domain)]
+        self.examples = list(examples or [])
+        if not self.examples and strategy in ("few_shot", "rag"):
+            self.examples = [Example(e["instruction"], tuple(e["steps"]), e["objects"])
+                             for e in domain_examples(domain)]
         if retriever not in RETRIEVERS:
             raise ValueError(f"unknown retriever {retriever!r}; choose from {', '.join(RETRIEVERS)}")
         self.retriever = RETRIEVERS[retriever](self.examples) if strategy == "rag" and self.examples else None

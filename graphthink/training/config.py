@@ -10,7 +10,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 
 class LoraSettings(BaseModel):
@@ -22,6 +22,13 @@ class LoraSettings(BaseModel):
     target_modules: list[str] | str = "all-linear"
     layers: list[int] | None = None  # adapt only these decoder layers (peft layers_to_transform); None: all.
     # On a CPU, adapting only the top layers keeps the backward pass out of the lower ones.
+
+    @model_validator(mode="after")
+    def _layers_need_module_names(self) -> LoraSettings:
+        if self.layers is not None and isinstance(self.target_modules, str):
+            raise ValueError("lora.layers needs target_modules as a list of module names (peft cannot combine "
+                             "layers_to_transform with 'all-linear')")
+        return self
 
 
 class TrainConfig(BaseModel):

@@ -29,7 +29,12 @@ def evaluate_model(domain: Domain, model: str | None, rows: list[dict], max_new_
 
     backend = TransformersBackend(model)
     planner = Planner(domain, backend, strategy="task_graph", verify=False, max_new_tokens=max_new_tokens)
-    results = planner.plan_many([(r["instruction"], r["env_objects"]) for r in rows], batch_size=batch_size)
+    from tqdm import tqdm
+
+    results = []
+    for i in tqdm(range(0, len(rows), batch_size), desc="planning", unit="batch", file=sys.stderr):
+        chunk = rows[i:i + batch_size]
+        results += planner.plan_many([(r["instruction"], r["env_objects"]) for r in chunk], batch_size=batch_size)
     scorer = RewardScorer(domain)
     raws = [res.raw[0] for res in results]
     rewards = scorer.score_batch(raws, [r["env_objects"] for r in rows], [r["gt_plan"] for r in rows],

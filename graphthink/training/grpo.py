@@ -60,9 +60,9 @@ def _latest_checkpoint(ckpt_dir: Path) -> str | None:
     return str(ckpts[-1]) if ckpts else None
 
 
-def _save_model(trainer, tokenizer, target: Path) -> None:
-    """Save a plain HF model dir (LoRA merged into the weights) atomically."""
-    model = trainer.accelerator.unwrap_model(trainer.model)
+def _write_model(model, tokenizer, target: Path) -> None:
+    """Save a plain HF model dir (LoRA merged into the weights) atomically: temp dir, then rename."""
+    target.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=".model-", dir=target.parent))
     try:
         if hasattr(model, "merge_and_unload"):
@@ -132,8 +132,26 @@ def train(domain: Domain, dataset: str | Path, config: TrainConfig, output: str 
     if trainer.accelerator.is_main_process:
         if peft_config is not None:
             trainer.save_model(str(ckpt_dir / "final-adapter"))
-        _save_model(trainer, tokenizer, out / "model")
+        _write_model(trainer.accelerator.unwrap_model(trainer.model), tokenizer, out / "model")
         if metrics_path.is_file():
             plot = plot_rewards(metrics_path, out / "reward_curve.png",
                                 title=f"GRPO on {Path(dataset).name} ({settings['label']})")
     return TrainResult(str(out), str(out / "model"), str(metrics_path), plot, trainer.state.global_step)
+
+
+def export_checkpoint(checkpoint: str | Path, target: str | Path, model: str | None = None) -> str:
+    """Merge a LoRA checkpoint (checkpoints/checkpoint-N, or final-adapter) into the base model and save a plain
+    HF model dir at `target` (what a run writes to model/ when it finishes)."""
+    import torch
+    from peft import PeftModel
+    from transformers import AutoModelForCausalLM, AutoTokenizer
+
+    from graphthink.models import resolve_model_dir
+
+    ckpt = Path(checkpoint)
+    if not (ckpt / "adapter_config.json").is_file():
+        raise FileNotFoundError(f"{ckpt}: no LoRA adapter here (adapter_config.json)")
+    base_dir = resolve_model_dir(model)
+    base = AutoModelForCausalLM.from_pretrained(base_dir, dtype=torch.float32)
+    _write_model(PeftModel.from_pretrained(base, str(ckpt)), AutoTokenizer.from_pretrained(base_dir), Path(target))
+    return str(target)

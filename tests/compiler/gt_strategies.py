@@ -72,10 +72,11 @@ def domain_tokens(draw, max_subtasks: int = 6) -> list[str]:
         toks += ["subtask", name, "("]
         for i, p in enumerate(params):
             union = draw(st.lists(st.sampled_from(classes), min_size=1, max_size=2, unique=True))
-            toks += ([","] if i else []) + [p, ":"] + [t for j, c in enumerate(union) for t in (["|"] if j else []) + [c]]
+            alternatives = [t for j, c in enumerate(union) for t in (["|"] if j else []) + [c]]
+            toks += ([","] if i else []) + [p, ":", *alternatives]
         toks += [")", '"do {' + params[0] + '}"' if params else '"do it"', "{"]
-        toks += ["pre"] + draw(literal_list(params, predicates, member_list, 0))
-        toks += ["post"] + draw(literal_list(params, predicates, member_list, 1))
+        toks += ["pre", *draw(literal_list(params, predicates, member_list, 0))]
+        toks += ["post", *draw(literal_list(params, predicates, member_list, 1))]
         toks += ["}"]
     for _ in range(draw(st.integers(0, 2))):
         kind = draw(st.sampled_from(["allow", "forbid"]))

@@ -55,11 +55,12 @@ def test_idempotent_and_keeps_comments(path: Path):
 
 @pytest.mark.parametrize("path", GOOD, ids=[p.name for p in GOOD])
 def test_same_ir_after_formatting(path: Path, tmp_path: Path):
-    work = tmp_path / path.parent.name
-    shutil.copytree(path.parent, work)
-    before = ir_without_sources(work / path.name)
-    (work / path.name).write_text(format_text(path.read_text(encoding="utf-8")), encoding="utf-8")
-    assert ir_without_sources(work / path.name) == before
+    for folder in ("domains", "examples"):  # keep relative includes (examples extend domains) working
+        shutil.copytree(REPO / folder, tmp_path / folder)
+    copy = tmp_path / path.relative_to(REPO)
+    before = ir_without_sources(copy)
+    copy.write_text(format_text(path.read_text(encoding="utf-8")), encoding="utf-8")
+    assert ir_without_sources(copy) == before
 
 
 @pytest.mark.parametrize("path", BAD_PARSING[:12], ids=[p.name for p in BAD_PARSING[:12]])
@@ -126,9 +127,9 @@ def test_canonical_layout():
 
 def test_long_lists_wrap():
     members = ", ".join(f"Thing{i}" for i in range(40))
-    text = (f'domain d\nmetaclass obj "things" = {members}\ntask t(o: obj) {{\n'
-            f'  say {" | ".join(chr(34) + "Put the " + str(i) + " {o} somewhere sensible." + chr(34) for i in range(6))}\n'
-            "  goal has(o)\n}\n")
+    says = " | ".join(f'"Put the {i} {{o}} somewhere sensible."' for i in range(6))
+    text = f'domain d\nmetaclass obj "things" = {members}\ntask t(o: obj) {{\n  say {says}\n  goal has(o)\n}}\n'
+
     out = check_formatting(text)
     lines = out.splitlines()
     assert all(len(line) <= 120 for line in lines)
@@ -137,6 +138,17 @@ def test_long_lists_wrap():
     align = " " * len('metaclass obj "things" = ')
     meta = [line for line in lines if line.startswith(align + "Thing")]
     assert len(meta) >= 2  # members continue aligned under the first one
+
+
+def test_language_doc_example_compiles_and_is_canonical(tmp_path: Path):
+    doc = (REPO / "docs" / "language.md").read_text(encoding="utf-8")
+    example = doc.split("```\n")[1]
+    path = tmp_path / "tea.gt"
+    path.write_text(example, encoding="utf-8")
+    domain, diags, _ = check_file(path)
+    assert domain is not None and diags == []
+    assert ("Pick", "Put") in domain.edge_set and ("Pick", "Pick") not in domain.edge_set
+    assert format_text(example) == example
 
 
 def test_syntax_error_is_reported_not_formatted():
@@ -149,13 +161,13 @@ def test_syntax_error_is_reported_not_formatted():
 def test_round_trip_on_generated_domains(tokens, seps):
     text = render(tokens, seps)
     out = check_formatting(text)
-    assert out == format_text(render(tokens))  # layout and comments aside, one canonical form
-    if not any("/" in s or "#" in s for s in seps) or comments(text) == comments(out):
-        with tempfile.TemporaryDirectory() as tmp:
-            a, b = Path(tmp) / "a.gt", Path(tmp) / "b.gt"
-            a.write_text(text, encoding="utf-8")
-            b.write_text(out, encoding="utf-8")
-            assert ir_without_sources(a) == ir_without_sources(b)
+    if not comments(text):
+        assert out == format_text(render(tokens))  # whatever the layout, one canonical form
+    with tempfile.TemporaryDirectory() as tmp:
+        a, b = Path(tmp) / "a.gt", Path(tmp) / "b.gt"
+        a.write_text(text, encoding="utf-8")
+        b.write_text(out, encoding="utf-8")
+        assert ir_without_sources(a) == ir_without_sources(b)
 
 
 # ---- the command ---------------------------------------------------------------------------------

@@ -3,6 +3,7 @@ overrides, explain(), and parser details (error recovery, escapes, non-ASCII tex
 
 from __future__ import annotations
 
+import itertools
 import tempfile
 from pathlib import Path
 
@@ -33,7 +34,7 @@ def alfred() -> Domain:
 
 
 def invalid_steps(domain: Domain, plan: list[str]) -> list[tuple[str, str]]:
-    return [(a, b) for a, b in zip(plan, plan[1:]) if (a, b) not in domain.edge_set]
+    return [(a, b) for a, b in itertools.pairwise(plan) if (a, b) not in domain.edge_set]
 
 
 def compile_text(text: str) -> tuple[Domain | None, list]:

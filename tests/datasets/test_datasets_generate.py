@@ -100,5 +100,7 @@ def test_cli_writes_atomically(tmp_path):
     assert res.returncode == 0, res.stderr
     assert len(read_rows(out)) == 3
     assert [p.name for p in out.parent.iterdir()] == ["v.jsonl"]  # no temporary left behind
-    res = subprocess.run(cmd[:-4] + ["--n", "0", "--out", str(out)], capture_output=True, text=True, timeout=300)
-    assert res.returncode != 0 and "Traceback" not in res.stderr
+    zero = [*cmd[:-7], "--n", "0", "--out", str(tmp_path / "zero.jsonl")]
+    res = subprocess.run(zero, capture_output=True, text=True, timeout=300)
+    assert res.returncode != 0 and "--n must be at least 1" in res.stderr and "Traceback" not in res.stderr
+    assert not (tmp_path / "zero.jsonl").exists()

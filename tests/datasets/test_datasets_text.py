@@ -1,6 +1,6 @@
 """Instruction rendering: articles, CamelCase words, slices, plurals."""
 
-from graphthink.datasets.text import join_sentences, plural, render, words
+from graphthink.datasets.text import plural, render, words
 
 
 def test_words_and_articles():
@@ -15,9 +15,3 @@ def test_words_and_articles():
 def test_plurals():
     assert render("Put two {o}s in {the r}.", {"o": "Knife", "r": "Box"}) == "Put two knives in the box."
     assert plural("glass bottle") == "glass bottles" and plural("potato") == "potatoes" and plural("box") == "boxes"
-
-
-def test_join():
-    parts = ["Put a mug on the desk.", "Cool an egg."]
-    assert join_sentences(parts, 0) == "Put a mug on the desk, and cool an egg."
-    assert join_sentences(parts, 1) == "First, put a mug on the desk. Then, cool an egg."

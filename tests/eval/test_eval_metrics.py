@@ -48,7 +48,7 @@ def test_swapped_steps_are_a_wrong_transfer(domain, long_rows):
     for row in long_rows:
         steps = row.plan_steps()
         k = next(i for i in range(len(steps) - 1) if steps[i].action != steps[i + 1].action)
-        swapped = steps[:k] + [steps[k + 1], steps[k]] + steps[k + 2:]
+        swapped = [*steps[:k], steps[k + 1], steps[k], *steps[k + 2:]]
         j = _judge(domain, row, swapped)
         assert not j.success and j.wtr > 0, (row.id, swapped, j)
 
@@ -107,9 +107,14 @@ def test_report_files_and_cli(tmp_path, long_rows):
     assert set(r["planners"]) == {"oracle", "search-beam2"}
     assert all(7 <= int(h) <= 12 for h in r["planners"]["oracle"]["by_horizon"])
     assert "| subtasks |" in (out / "report.md").read_text()
-    bad = subprocess.run(cmd[:5] + ["--planner", "nope", "--report", str(tmp_path / "x")], capture_output=True,
+    bad = subprocess.run([*cmd[:6], "--planner", "nope", "--report", str(tmp_path / "x")], capture_output=True,
                          text=True, timeout=300)
-    assert bad.returncode != 0 and "Traceback" not in bad.stderr and not (tmp_path / "x").exists()
+    assert bad.returncode != 0 and "unknown planner 'nope'" in bad.stderr and "Traceback" not in bad.stderr
+    assert not (tmp_path / "x").exists()
+    (tmp_path / "broken.jsonl").write_text("{oops\n")
+    bad = subprocess.run([*cmd[:4], "--dataset", str(tmp_path / "broken.jsonl"), "--report", str(tmp_path / "x")],
+                         capture_output=True, text=True, timeout=300)
+    assert bad.returncode != 0 and "broken.jsonl:1:" in bad.stderr and "Traceback" not in bad.stderr
 
 
 def test_write_report_replaces_atomically(tmp_path, domain, long_rows):
@@ -119,3 +124,17 @@ def test_write_report_replaces_atomically(tmp_path, domain, long_rows):
     write_report(out, results({"oracle": items[:1]}, {"dataset": "y"}))
     assert json.loads((out / "results.json").read_text())["meta"]["dataset"] == "y"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
+
+
+def test_llm_planner_plugs_in(domain, long_rows):
+    """graphthink.planner.Planner satisfies the harness's Planner protocol (scripted backend, no model)."""
+    from graphthink.eval.planners import Planner as PlannerProtocol
+    from graphthink.plan import format_answer
+    from graphthink.planner import Planner, ScriptedBackend
+
+    rows = long_rows[:2]
+    answers = [format_answer(r.plan_steps()) for r in rows]
+    planner = Planner(domain, ScriptedBackend(answers))
+    assert isinstance(planner, PlannerProtocol)
+    items = evaluate(domain, rows, planner, progress=False)
+    assert [j.success for j in items] == [True, True] and all(j.gt_match for j in items)

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -51,6 +49,7 @@ def test_shipped_configs_validate_and_build_trl_configs():
     ('{"grpo": {', ".json", r"bad\.json:1:\d+: invalid JSON"),
     ("lora: {rank: 8}\n", ".yaml", r"bad\.yaml: lora\.rank: Extra inputs"),
     ("- 1\n", ".yaml", "must be a mapping"),
+    ("lora: {layers: [1]}\n", ".yaml", "lora: Value error, lora.layers needs target_modules as a list"),
 ])
 def test_bad_configs_are_one_line_errors(tmp_path, text, suffix, message):
     path = tmp_path / f"bad{suffix}"
@@ -118,22 +117,23 @@ def test_metrics_log_dedups_resumed_steps_and_plots(tmp_path):
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
 
 
-def test_cli_errors_are_one_line_without_traceback(tmp_path, rows):
+def test_cli_errors_are_one_line_without_traceback(tmp_path, rows, capsys):
+    from graphthink.cli import main
+
     data = tmp_path / "rows.jsonl"
     write_jsonl(rows["train"][:3], data)
     bad = tmp_path / "bad.yaml"
     bad.write_text("grpo: {max_steps: 1}\nunknown_key: 3\n")
-    cmd = [sys.executable, "-m", "graphthink.cli", "train", "--dataset", str(data), "--config", str(bad),
-           "--output", str(tmp_path / "out")]
-    res = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
-    assert res.returncode == 1
-    assert "unknown_key" in res.stderr and "Traceback" not in res.stderr and len(res.stderr.strip().splitlines()) == 1
+    base = ["train", "--dataset", str(data), "--output"]
+    assert main([*base, str(tmp_path / "out"), "--config", str(bad)]) == 1
+    err = capsys.readouterr().err
+    assert "unknown_key" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
     (tmp_path / "taken").mkdir()
     (tmp_path / "taken" / "x").write_text("")
-    cmd[-1] = str(tmp_path / "taken")
-    cmd[cmd.index(str(bad))] = str(ROOT / "configs" / "cpu_smoke.yaml")
-    res = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
-    assert res.returncode == 1 and "--resume" in res.stderr and "Traceback" not in res.stderr
-    res = subprocess.run([*cmd[:-1], str(tmp_path / "new"), "--ablation", "no_everything"], capture_output=True,
-                         text=True, cwd=ROOT)
-    assert res.returncode == 1 and "unknown ablation" in res.stderr and not (tmp_path / "new").exists()
+    smoke = str(ROOT / "configs" / "cpu_smoke.yaml")
+    assert main([*base, str(tmp_path / "taken"), "--config", smoke]) == 1
+    assert "--resume" in capsys.readouterr().err
+    assert main([*base, str(tmp_path / "new"), "--config", smoke, "--ablation", "no_everything"]) == 1
+    assert "unknown ablation" in capsys.readouterr().err and not (tmp_path / "new").exists()
+    assert main([*base, str(tmp_path / "new"), "--config", smoke, "--domain", str(tmp_path / "nope.gt")]) == 1
+    assert "domain not found" in capsys.readouterr().err and not (tmp_path / "new").exists()

@@ -111,3 +111,19 @@ def test_gt_program_and_gt_plan_of_each_sampled_family(vh):
     assert summarize(plans)["tasks"] == 4
     assert sum(j.success for j in plans) >= 3
     assert load_graphs(tasks[0].id)["init_graph"] == tasks[0].init_graph()
+
+
+def test_cli_writes_the_split_and_rejects_bad_domains(tmp_path, capsys):
+    from graphthink.envs.virtualhome.__main__ import main
+
+    assert main(["tasks", "--out", str(tmp_path)]) == 0
+    train = (tmp_path / "train.jsonl").read_text().splitlines()
+    test = (tmp_path / "test.jsonl").read_text().splitlines()
+    assert (len(train), len(test)) == (237, 105)
+    from graphthink.planner import load_examples
+
+    examples = load_examples(tmp_path / "train.jsonl")  # the planner reads the rows as examples
+    assert len(examples) == 237 and examples[0].steps and all(isinstance(v, list) for v in examples[0].objects.values())
+    assert main(["eval", "--domain", str(tmp_path / "missing.gt"), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "domain not found" in err

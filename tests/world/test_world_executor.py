@@ -172,3 +172,12 @@ def test_pick_two_drop_and_swap_are_told_apart(domain):
         dropped = run(domain, w.copy(), st, list(st.plan[1:]))  # Put, Pickup, Put: one pickup too few
         swapped = run(domain, w.copy(), st, [st.plan[1], st.plan[0], *st.plan[2:]])  # Put, Pickup, Pickup, Put
         assert dropped.failure == MISSING_STEP and swapped.failure == WRONG_ORDER
+
+
+def test_search_without_opening_containers(domain):
+    outcomes = []
+    for w, st in tasks("pick_and_place_simple", 30, sliced=False):
+        res = run(domain, w, st, search_closed=False)
+        assert not any("to look for" in n for r in res.subtasks for n in r.notes)
+        outcomes.append(res.failure)
+    assert "not_found" in outcomes and "" in outcomes  # objects only in closed containers are not found

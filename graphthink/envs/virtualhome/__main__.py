@@ -1,7 +1,7 @@
 """`python -m graphthink.envs.virtualhome`: the VirtualHome task set, GT checks and planner evaluation.
 
     python -m graphthink.envs.virtualhome tasks --out data/virtualhome      # train.jsonl / test.jsonl
-    python -m graphthink.envs.virtualhome gt --out out/vh_gt                 # GT programs and GT plans
+    python -m graphthink.envs.virtualhome gt --out out/vh_gt                 # GT programs and GT plans (both domains)
     python -m graphthink.envs.virtualhome eval --domain domains/virtualhome.gt --n 26 --out out/vh
 """
 
@@ -26,11 +26,21 @@ def _write_jsonl(path: Path, rows: list[dict]) -> None:
 
 
 def cmd_tasks(args: argparse.Namespace) -> int:
+    """Rows carry the task, its GT plan and `env_objects`/`initial`/`goal_atoms` in `--domain`'s names, so the
+    planner's load_examples and the trainers can read them."""
     from graphthink.datasets.virtualhome import load_tasks, split
+    from graphthink.domain import load_domain
+    from graphthink.envs.virtualhome.scene import scene_view
 
+    domain = load_domain(args.domain)
     train, test = split(load_tasks(), args.test_fraction, args.seed)
     for name, part in (("train", train), ("test", test)):
-        _write_jsonl(Path(args.out) / f"{name}.jsonl", [json.loads(t.model_dump_json()) for t in part])
+        rows = []
+        for t in part:
+            view = scene_view(domain, t.init_graph(), t.object_ids(), t.goal_spec())
+            rows.append({**json.loads(t.model_dump_json()), "domain": args.domain, "env_objects": view.env_objects,
+                         "initial": [list(a) for a in view.initial], "goal_atoms": [g.to_json() for g in view.goal]})
+        _write_jsonl(Path(args.out) / f"{name}.jsonl", rows)
         print(f"wrote {args.out}/{name}.jsonl ({len(part)} tasks)")
     return 0
 
@@ -38,23 +48,33 @@ def cmd_tasks(args: argparse.Namespace) -> int:
 def cmd_gt(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from graphthink.datasets.virtualhome import load_tasks
+    from graphthink.datasets.virtualhome import load_tasks, split
     from graphthink.domain import load_domain
     from graphthink.envs.virtualhome.evaluate import evaluate, gt_plans, run_program, summarize, write_report
+    from graphthink.envs.virtualhome.transfer import to_cross_domain
 
     tasks = load_tasks()
+    if args.split != "all":
+        tasks = split(tasks, args.test_fraction, args.seed)[args.split == "test"]
+    cross = load_domain(args.cross_domain)
+
+    def transferred(task):
+        steps, _ = to_cross_domain(cross, task.plan_steps())
+        return steps, "" if steps else "unsupported: no step of the GT plan has a cross-domain counterpart"
+
     t0 = time.perf_counter()
     programs = [run_program(t) for t in tqdm(tasks, desc="virtualhome GT programs", unit="task")]
     t1 = time.perf_counter()
-    plans = evaluate(load_domain(args.domain), tasks, gt_plans, name="GT plans")
+    results = {"gt_program": programs,
+               "gt_plan": evaluate(load_domain(args.domain), tasks, gt_plans, name="GT plans"),
+               "gt_plan_cross_domain": evaluate(cross, tasks, transferred, name="GT plans, cross-domain")}
     t2 = time.perf_counter()
-    results = {"gt_program": programs, "gt_plan": plans}
     write_report(Path(args.out), results)
     for name, js in results.items():
         s = summarize(js)
         print(f"{name}: {s['success']}% of {s['tasks']} satisfy their goals, {s['executable']}% executable")
         for j in js:
-            if not j.success:
+            if not j.success and name != "gt_plan_cross_domain":
                 print(f"  {j.task} ({j.family}): {j.error or 'goal not reached'}: {j.message[:160]} "
                       f"unmet={list(j.unmet)}")
     print(f"seconds: programs {t1 - t0:.1f}, plans {t2 - t1:.1f}; report in {args.out}/")
@@ -70,10 +90,10 @@ def cmd_eval(args: argparse.Namespace) -> int:
 
     train, test = split(load_tasks(), args.test_fraction, args.seed)
     tasks = subsample(test, args.n, args.seed) if args.n else test
+    domains = {path: load_domain(path) for path in args.domain}  # bad domains fail before the model loads
     backend = make_backend(args.backend, args.model)
     results = {}
-    for path in args.domain:
-        domain = load_domain(path)
+    for path, domain in domains.items():
         examples = None
         if args.strategy in ("rag", "few_shot"):
             examples = []
@@ -114,8 +134,11 @@ def main(argv: list[str] | None = None) -> int:
         q.add_argument("--seed", type=int, default=0)
         q.add_argument("--test-fraction", type=float, default=0.3)
         q.set_defaults(run=fn)
-        if name == "gt":
+        if name in ("gt", "tasks"):
             q.add_argument("--domain", default="domains/virtualhome.gt")
+        if name == "gt":
+            q.add_argument("--cross-domain", default="domains/alfred_virtualhome.gt")
+            q.add_argument("--split", choices=("all", "train", "test"), default="all")
         if name == "eval":
             q.add_argument("--domain", action="append", required=True, help="a .gt domain (repeat for variants)")
             q.add_argument("--n", type=int, default=0, help="subsample of the test split (0: all)")
@@ -128,10 +151,13 @@ def main(argv: list[str] | None = None) -> int:
             q.add_argument("--backend", default="transformers")
             q.add_argument("--model", default=None)
     args = p.parse_args(argv)
+    from compiler import CompileError
+
     try:
         return args.run(args)
-    except (OSError, ValueError, RuntimeError) as err:
-        print(f"virtualhome {args.command}: error: {err}", file=sys.stderr)
+    except (OSError, ValueError, RuntimeError, CompileError) as err:
+        lines = str(err).strip().splitlines() or [type(err).__name__]
+        print(f"virtualhome {args.command}: error: {' '.join(x.strip() for x in lines[:2])}", file=sys.stderr)
         return 2
 
 
