@@ -100,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
         compile_file(alfred)  # warm-up: grammar load, imports, caches
         compile_file(files[1][1] if len(files) > 1 else alfred)
         for label, path in tqdm(files, desc="timing", file=sys.stderr):
-            repeat = 3 if path.stat().st_size < 200_000 else 1
+            repeat = 3 if path.stat().st_size < 200_000 else 2
             wall_s, cpu_s, domain = best_of(lambda p=path: compile_file(p), repeat)
             n = len(domain.subtasks)
             estimate = naive_per_pair * n * n if naive_per_pair else 0.0

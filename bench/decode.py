@@ -1,9 +1,10 @@
 """Constrained vs unconstrained decoding speed with the bundled model, side by side in one run.
 
 For each long-horizon task (GT plan of 7-12 subtasks) and the task-graph prompt, three generations alternate:
-unconstrained (as many new tokens as the GT answer has), constrained with jump-forward over forced text, and
-constrained without jump-forward (the cost of the grammar masks alone). Constrained plans are forced to the GT
-plan's length (grammar min_steps = max_steps = len(GT)), so the latency is that of a 7-12-subtask plan.
+unconstrained (exactly as many new tokens as the GT answer has: no early stop), constrained with jump-forward
+over forced text, and constrained without jump-forward (the cost of the grammar masks alone). Constrained plans
+are forced to the GT plan's length (grammar min_steps = max_steps = len(GT)), so the latency is that of a
+7-12-subtask plan.
 
     python bench/decode.py --dataset FILE.jsonl --n 5 [--out bench/results/decode.json]
 """
@@ -15,6 +16,7 @@ import json
 import os
 import statistics
 import sys
+import time
 from pathlib import Path
 
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
@@ -40,15 +42,19 @@ def main(argv: list[str] | None = None) -> int:
     if not rows:
         print(f"{args.dataset}: no rows with 7-12-subtask GT plans", file=sys.stderr)
         return 1
-    backend = TransformersBackend()
+    backend = TransformersBackend(contract_prefix=None)  # unconstrained runs its whole budget: no early stop
     modes = {"unconstrained": (None, True), "constrained+jump": ("g", True), "constrained, no jump": ("g", False)}
     stats: dict[str, list] = {m: [] for m in modes}
+    compile_s: list[float] = []
     for row in tqdm(rows, desc="tasks", file=sys.stderr):
         domain = load_domain(REPO_ROOT / row.get("domain", "domains/alfred.gt"))
         prompt = PromptBuilder(domain, "task_graph").build(row["instruction"], row["env_objects"])
         k = len(row["gt_plan"])
         grammar = plan_grammar(domain, row["env_objects"], think="empty", min_steps=k, max_steps=k)
         budget = len(backend.tok.encode(format_answer([Step.parse(s) for s in row["gt_plan"]])))
+        t0 = time.perf_counter()
+        backend._compiled(grammar)  # compile outside the timed generations (reported separately)
+        compile_s.append(time.perf_counter() - t0)
         backend.generate([prompt], 4)  # warm the prefix cache so every mode starts from the same cached prompt
         for mode, (g, jump) in modes.items():
             backend.jump_forward = jump
@@ -56,7 +62,8 @@ def main(argv: list[str] | None = None) -> int:
             stats[mode].append(backend.last_stats[-1])
     base = statistics.median(s.decode_tokens_per_second for s in stats["unconstrained"])
     lines = [f"tasks: {len(rows)} (GT plans of {min(len(r['gt_plan']) for r in rows)}-"
-             f"{max(len(r['gt_plan']) for r in rows)} subtasks), torch threads: 1",
+             f"{max(len(r['gt_plan']) for r in rows)} subtasks), torch threads: 1, "
+             f"grammar compile (xgrammar, median): {1000 * statistics.median(compile_s):.0f} ms",
              "", "| mode | new tokens (median) | forced | forward passes | decode tokens/s | ratio | s/plan (median) |",
              "|---|---|---|---|---|---|---|"]
     summary = {}
@@ -73,6 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     print("\n".join(lines))
     if args.out:
         Path(args.out).write_text(json.dumps({"summary": summary, "rows": [r["id"] for r in rows],
+                                              "compile_seconds": compile_s,
                                               "raw": {m: [s.__dict__ for s in ss] for m, ss in stats.items()}},
                                              indent=1))
     return 0

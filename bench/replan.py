@@ -50,6 +50,21 @@ HEADER = ("| configuration | tasks | SR % | GC % | replans / task | low-level st
           "|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
+NOTES = [
+    "Notes:",
+    "- The first plans are wrong by construction (see `graphthink/replanning/mismatch.py`): `hidden` needs the "
+    "error trigger (only the failed search reveals it), `misaligned` needs the subtask checkpoint (the plan runs "
+    "without an error), `absent` is caught by either; the split of the SR drop between no_replan_low and "
+    "no_replan_high follows from that mix.",
+    "- `hidden` failures: a second object of the task (a Pot, a Bowl) hidden in one of several Cabinets; plan "
+    "steps name types, so a revision cannot choose which cabinet to open.",
+    "- `noise` depends on the noise draws; the executor-memory ablation changes the low-level steps more than SR "
+    "on this set (the paper's memory effect is about two instances of one type).",
+    "- The bundled 135M model unconstrained never produced a usable KEEP/REVISE (all decisions fell back to the "
+    "rules); with the revision grammar its KEEPs are used, and a verified but goal-dropping REVISE can cost a task.",
+]
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--n", type=int, default=60, help="tasks per category (default 60: 240 tasks)")
@@ -108,6 +123,7 @@ def main(argv: list[str] | None = None) -> int:
                    "the replaced planner: the LLM zero-shot planner (graph-constrained, with verification) instead of "
                    "the first plan, rule replanner. Every decision of these rows is in `replan_llm_decisions.json`.",
                    "", HEADER, *llm_lines]
+    report += ["", *NOTES]
     text = "\n".join(report) + "\n"
     print(text)
     if args.out is not None:

@@ -84,9 +84,9 @@ def render_text(diag: Diagnostic, sources: dict[str, str]) -> str:
     lines = [head]
     text = sources.get(diag.span.file)
     if text is not None and diag.span.line >= 1:
-        src_lines = text.splitlines()
+        src_lines = text.split("\n")  # lines as the parser counts them (only \n ends one)
         if diag.span.line <= len(src_lines):
-            src = src_lines[diag.span.line - 1].replace("\t", " ")
+            src = src_lines[diag.span.line - 1].rstrip("\r").replace("\t", " ")
             width = 1
             if diag.span.end_line == diag.span.line and diag.span.end_column > diag.span.column:
                 width = diag.span.end_column - diag.span.column

@@ -10,6 +10,8 @@ end of its line (when one item holds several comments, they all move in front of
 
 from __future__ import annotations
 
+import bisect
+import itertools
 import os
 import sys
 import tempfile
@@ -60,7 +62,7 @@ class _Unit:
     tokens: list[Token]
     depth: int
     closes_block: bool = False
-    force_blank_before: bool = False
+    opens_block: bool = False
 
     @property
     def start(self) -> tuple[int, int]:
@@ -89,7 +91,7 @@ def _units(tree: Tree) -> list[_Unit]:
             continue
         brace = next(i for i, c in enumerate(item.children) if isinstance(c, Token) and c.type == "LBRACE")
         header = [t for c in item.children[:brace + 1] for t in _tokens(c)]
-        units.append(_Unit(header, 0, force_blank_before=True))
+        units.append(_Unit(header, 0, opens_block=True))
         for child in item.children[brace + 1:-1]:
             units.append(_Unit(list(_tokens(child)), 1))
         units.append(_Unit([item.children[-1]], 0, closes_block=True))
@@ -97,7 +99,7 @@ def _units(tree: Tree) -> list[_Unit]:
 
 
 def _comments(text: str) -> list[_Comment]:
-    lines = text.splitlines()
+    lines = text.split("\n")
     out = []
     for m in _COMMENT_OR_STRING.finditer(text):
         if m.group().startswith('"'):
@@ -170,28 +172,31 @@ def format_text(text: str, path: str = "<text>") -> str:
     units = _units(tree)
     leading: dict[int, list[_Comment]] = {i: [] for i in range(len(units) + 1)}
     trailing: dict[int, list[_Comment]] = {i: [] for i in range(len(units))}
+    starts, ends = [u.start for u in units], [u.end_line for u in units]
     for c in _comments(text):
-        if c.full_line:
-            leading[next((i for i, u in enumerate(units) if u.end_line >= c.line), len(units))].append(c)
-        else:
-            trailing[max(i for i, u in enumerate(units) if u.start < (c.line, c.column))].append(c)
+        if c.full_line:  # in front of the first item that ends on or after its line
+            leading[bisect.bisect_left(ends, c.line)].append(c)
+        else:  # after the code before it on its line
+            trailing[bisect.bisect_left(starts, (c.line, c.column)) - 1].append(c)
+    blank_before = list(itertools.accumulate((not line.strip() for line in text.split("\n")), initial=0))
 
     out: list[str] = []
     last_line = 0  # last source line of the previously emitted element
     after_block = False  # the previous top-level element closed a block
+    opened = False  # the previous element opened a block (no blank line directly after '{')
 
     def emit(lines: list[str], first: int, last: int, forced: bool, allowed: bool = True) -> None:
-        nonlocal last_line
-        body_start = bool(out) and out[-1].endswith("{")
-        if out and allowed and not body_start and (forced or _blank_between(text, last_line, first)):
+        nonlocal last_line, opened
+        blank = first > last_line + 1 and blank_before[first - 1] > blank_before[last_line]
+        if out and allowed and not opened and (forced or blank):
             out.append("")
         out.extend(lines)
-        last_line = last
+        last_line, opened = last, False
 
     for i in range(len(units) + 1):
         unit = units[i] if i < len(units) else None
         top = unit is None or (unit.depth == 0 and not unit.closes_block)
-        group_forced = top and (after_block or (unit is not None and unit.force_blank_before))
+        group_forced = top and (after_block or (unit is not None and unit.opens_block))
         indent = INDENT * (1 if unit is not None and (unit.depth or unit.closes_block) else 0)
         before, trail = leading[i], trailing.get(i, [])
         inside = [c for c in before if unit is not None and c.line > unit.start[0]]
@@ -207,14 +212,8 @@ def format_text(text: str, path: str = "<text>") -> str:
             lines[-1] += "  " + trail[0].text
         last = max([unit.end_line] + [c.line for c in trail])
         emit(lines, unit.start[0], last, forced=group_forced and not before, allowed=not unit.closes_block)
-        after_block = unit.closes_block
+        after_block, opened = unit.closes_block, unit.opens_block
     return "\n".join(out) + "\n" if out else ""
-
-
-def _blank_between(text: str, after_line: int, before_line: int) -> bool:
-    """Is there an empty line strictly between two source lines?"""
-    lines = text.splitlines()
-    return any(not lines[k - 1].strip() for k in range(after_line + 1, before_line) if 0 < k <= len(lines))
 
 
 def _expand(paths: Sequence[str]) -> list[Path]:

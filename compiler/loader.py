@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import gc
 import json
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -53,6 +56,19 @@ def read_source(path: Path) -> tuple[str | None, str]:
     return text.removeprefix("\ufeff"), ""
 
 
+@contextmanager
+def _gc_paused() -> Iterator[None]:
+    """Pause the cycle collector while parsing: the parser allocates many short-lived acyclic objects and
+    repeated collections make large files (thousands of subtasks) parse superlinearly."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
 def display_path(path: Path) -> str:
     try:
         return str(path.resolve().relative_to(Path.cwd().resolve()))
@@ -75,7 +91,8 @@ def load_program(root: Path | str) -> Program:
 def _load(path: Path, text: str, role: str, program: Program, stack: list[Path]) -> None:
     shown = display_path(path)
     program.texts[shown] = text
-    source, diags = parse_text(text, shown)
+    with _gc_paused():
+        source, diags = parse_text(text, shown)
     program.diagnostics += diags
     if source is None:
         return

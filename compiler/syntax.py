@@ -72,7 +72,7 @@ def _describe_expected(names: set[str]) -> str:
 def _end_position(text: str) -> tuple[int, int]:
     """Line and column just after the last non-blank character outside comments."""
     code = _COMMENT_OR_STRING.sub(lambda m: m.group() if m.group().startswith('"') else "", text)
-    last = code.rstrip().splitlines() or [""]
+    last = code.rstrip().split("\n")
     return max(len(last), 1), len(last[-1]) + 1
 
 

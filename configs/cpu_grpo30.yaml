@@ -10,6 +10,7 @@ lora:
   layers: [22, 23, 24, 25, 26, 27, 28, 29]
 ablation: null
 one_shot: true
+assistant_prefix: "<think>"   # prefilled: the bundled model starts "<think>" with p = 0.1% (see docs)
 seed: 0
 torch_threads: 1
 grpo:
@@ -25,8 +26,8 @@ grpo:
   bf16: false
   gradient_checkpointing: false
   use_cpu: true
-  save_steps: 5
-  save_total_limit: 2
+  save_steps: 1
+  save_total_limit: 3
   log_completions: true
   num_completions_to_print: 1
   dataloader_num_workers: 0

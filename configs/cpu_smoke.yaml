@@ -9,6 +9,7 @@ lora:                  # LoRA on the top 4 of 30 decoder layers keeps the CPU ba
   layers: [26, 27, 28, 29]
 ablation: null         # full GRPO; or a row of tab:ablation_grpo, e.g. no_edge
 one_shot: true         # the domain's one-shot example keeps the format reward varying
+assistant_prefix: "<think>"   # prefilled answer start: the bundled model rarely begins the contract itself
 max_rows: 8
 seed: 0
 torch_threads: 1

@@ -140,12 +140,15 @@ class _Target:
 class RewardScorer:
     """Scores completions against rows; `score_batch` returns the four components per completion."""
 
-    def __init__(self, domain: Domain, inst_mode: str = "two_stage", spec: dict | None = None):
+    def __init__(self, domain: Domain, inst_mode: str = "two_stage", spec: dict | None = None, prefix: str = "",
+                 stop: str = ""):
         if inst_mode not in INST_MODES:
             raise ValueError(f"unknown R_inst mode {inst_mode!r}; choose from {', '.join(INST_MODES)}")
         self.domain = domain
         self.spec = spec or reward_spec(domain)
         self.inst_mode = inst_mode
+        self.prefix = prefix  # text the prompt already put at the start of the answer (e.g. "<think>")
+        self.stop = stop  # read up to the first occurrence, as a generator stopping there would have emitted
         names = list(self.spec["subtasks"])
         self._index = {n: i for i, n in enumerate(names)}
         self._params = [
@@ -249,6 +252,12 @@ class RewardScorer:
 
     def _score(self, completion: Any, view: _EnvView, target: _Target) -> tuple[float, float, float, float]:
         text = completion if type(completion) is str else completion_text(completion)
+        if self.prefix:
+            text = self.prefix + text
+        if self.stop:
+            cut = text.find(self.stop)
+            if cut >= 0:
+                text = text[:cut + len(self.stop)]
         if len(text) > MAX_COMPLETION_CHARS:
             text = text[:MAX_COMPLETION_CHARS]
         m = _XML.match(text)
@@ -403,10 +412,14 @@ def ablation_settings(ablation: str | None) -> dict[str, Any]:
             "prompt": row.get("prompt", "task_graph"), "label": row["label"]}
 
 
-def reward_functions(domain: Domain, ablation: str | None = None) -> dict[str, Callable[..., list[float]]]:
-    """The TRL reward functions of an ablation row, by name (r_fmt, r_node, r_edge, r_inst); TRL sums them."""
+def reward_functions(domain: Domain, ablation: str | None = None, completion_prefix: str = "",
+                     stop_text: str = "") -> dict[str, Callable[..., list[float]]]:
+    """The TRL reward functions of an ablation row, by name (r_fmt, r_node, r_edge, r_inst); TRL sums them.
+    `completion_prefix`: answer text the prompt already contains (an assistant prefill such as "<think>"),
+    put back in front of each completion before scoring. `stop_text`: score each completion up to its first
+    occurrence (the planner's generation stops at "</answer>"; TRL's generate cannot stop on a string)."""
     settings = ablation_settings(ablation)
-    scorer = RewardScorer(domain, inst_mode=settings["inst"])
+    scorer = RewardScorer(domain, inst_mode=settings["inst"], prefix=completion_prefix, stop=stop_text)
     return {f"r_{c}": RewardFunction(scorer, c) for c in COMPONENTS if c not in settings["drop"]}
 
 

@@ -66,8 +66,8 @@ class Planner:
 
     def __init__(self, domain: Domain, backend: Backend, strategy: str = "task_graph", constrained: bool = False,
                  verify: bool = True, max_iterations: int = 3, max_new_tokens: int = 192, temperature: float = 0.0,
-                 think: str | None = None, max_steps: int | None = None, examples: Sequence[Example] | None = None, k: int = 3,
-                 retriever: str = "bm25"):
+                 think: str | None = None, max_steps: int | None = None,
+                 examples: Sequence[Example] | None = None, k: int = 3, retriever: str = "bm25"):
         if max_iterations < 1:
             raise ValueError("max_iterations must be at least 1")
         self.domain, self.backend = domain, backend

@@ -42,6 +42,12 @@ class TrainConfig(BaseModel):
     ablation: str | None = None  # a row of tab:ablation_grpo (graphthink.rewards.ABLATIONS)
     prompt: str | None = None  # prompt strategy; None: task_graph, or zero_shot for the no_graph_prompt row
     one_shot: bool = True  # include the domain's one-shot example in the task-graph prompt
+    # Answer text prefilled after the chat template's assistant header (e.g. "<think>"): small models rarely
+    # start the contract by themselves, so without it every sampled completion scores 0 and GRPO sees no signal.
+    assistant_prefix: str = ""
+    # Score completions up to the first occurrence of this text: the planner stops generating at "</answer>",
+    # TRL's generate runs on to EOS or max_completion_length. "" scores the whole completion.
+    stop_text: str = "</answer>"
     max_rows: int | None = None  # use the first N dataset rows (after shuffling with `seed`)
     seed: int = 0
     torch_threads: int | None = 1

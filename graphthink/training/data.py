@@ -77,8 +77,10 @@ def _step_texts(items: list[Any]) -> list[str]:
 
 
 def grpo_dataset(domain: Domain, rows: list[dict[str, Any]], strategy: str = "task_graph", one_shot: bool = True,
-                 max_rows: int | None = None, seed: int = 0):
-    """A datasets.Dataset with a conversational `prompt` and the reward columns (JSON-typed where nested)."""
+                 max_rows: int | None = None, seed: int = 0, tokenizer: Any = None, assistant_prefix: str = ""):
+    """A datasets.Dataset with the `prompt` and the reward columns (JSON-typed where nested). The prompt is a
+    chat message; with `assistant_prefix` it is the chat-templated text (via `tokenizer`) ending in the
+    assistant header plus that prefix, so generation continues the prefilled answer."""
     from datasets import Dataset
 
     rows = list(rows)
@@ -87,7 +89,12 @@ def grpo_dataset(domain: Domain, rows: list[dict[str, Any]], strategy: str = "ta
         rows = rows[:max_rows]
     records = []
     for row in rows:
-        rec = {"prompt": [{"role": "user", "content": prompt_text(domain, row, strategy, one_shot)}]}
+        messages = [{"role": "user", "content": prompt_text(domain, row, strategy, one_shot)}]
+        if assistant_prefix:
+            text = tokenizer.apply_chat_template(messages, add_generation_prompt=True, tokenize=False)
+            rec: dict[str, Any] = {"prompt": text + assistant_prefix}
+        else:
+            rec = {"prompt": messages}
         rec["env_objects"] = json.dumps(row["env_objects"], sort_keys=True)
         rec["gt_plan"] = _step_texts(row["gt_plan"])
         rec["critical"] = _step_texts(row["critical"]) if row.get("critical") is not None else None

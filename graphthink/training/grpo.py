@@ -7,6 +7,7 @@ Output directory layout:
   model/                      the final model: full weights (LoRA merged) + tokenizer, loadable by
                               graphthink.models.load_causal_lm(path)
   train_config.json           the resolved configuration
+`touch DIR/STOP` ends a run after its current step as if it had reached max_steps.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from compiler.ir import Domain
 from graphthink.rewards import ablation_settings, reward_functions
 from graphthink.training.config import TrainConfig
 from graphthink.training.data import grpo_dataset, load_rows
-from graphthink.training.metrics import MetricsLog, plot_rewards
+from graphthink.training.metrics import MetricsLog, StopFile, plot_rewards
 
 # Our defaults for keys the config leaves out (TRL's own defaults apply to everything else).
 GRPO_DEFAULTS: dict[str, Any] = {
@@ -97,14 +98,15 @@ def train(domain: Domain, dataset: str | Path, config: TrainConfig, output: str 
     settings = ablation_settings(config.ablation)
     strategy = config.prompt or settings["prompt"]
 
-    rows = load_rows(dataset)
-    train_ds = grpo_dataset(domain, rows, strategy, config.one_shot, config.max_rows, config.seed)
-    funcs = reward_functions(domain, config.ablation)
-
     model_dir = resolve_model_dir(config.model)
     tokenizer = AutoTokenizer.from_pretrained(model_dir)
     if tokenizer.pad_token is None:
         tokenizer.pad_token = tokenizer.eos_token
+    rows = load_rows(dataset)
+    train_ds = grpo_dataset(domain, rows, strategy, config.one_shot, config.max_rows, config.seed, tokenizer,
+                            config.assistant_prefix)
+    funcs = reward_functions(domain, config.ablation, completion_prefix=config.assistant_prefix,
+                             stop_text=config.stop_text)
     model = AutoModelForCausalLM.from_pretrained(model_dir, dtype=_dtype(config.dtype))
 
     peft_config = None
@@ -119,12 +121,14 @@ def train(domain: Domain, dataset: str | Path, config: TrainConfig, output: str 
     args = GRPOConfig(**grpo_args)
     metrics_path = out / "metrics.jsonl"
     (out / "train_config.json").write_text(json.dumps({
-        "domain": domain.name, "dataset": str(dataset), "rows": len(train_ds), "model": str(model_dir),
-        "prompt": strategy, "ablation": settings["label"], "rewards": list(funcs), **config.model_dump(),
+        **config.model_dump(), "domain": domain.name, "dataset": str(dataset), "rows": len(train_ds),
+        "model": str(model_dir), "prompt": strategy, "ablation": settings["label"], "rewards": list(funcs),
     }, indent=2, default=str), encoding="utf-8")
 
+    callbacks = [MetricsLog(metrics_path), StopFile(out / "STOP")]
     trainer = GRPOTrainer(model=model, reward_funcs=list(funcs.values()), args=args, train_dataset=train_ds,
-                          processing_class=tokenizer, peft_config=peft_config, callbacks=[MetricsLog(metrics_path)])
+                          processing_class=tokenizer, peft_config=peft_config, callbacks=callbacks)
+    (out / "STOP").unlink(missing_ok=True)
     checkpoint = _latest_checkpoint(ckpt_dir) if resume else None
     trainer.train(resume_from_checkpoint=checkpoint)
 

@@ -28,6 +28,20 @@ class MetricsLog(TrainerCallback):
             fh.write(json.dumps(row, default=float) + "\n")
 
 
+class StopFile(TrainerCallback):
+    """Ends training gracefully after the current step when `path` exists (`touch OUTPUT/STOP`): the Trainer
+    then saves its checkpoint and `graphthink train` writes the model and the plot as at the end of a run."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+
+    def on_step_end(self, args, state, control, **kwargs):
+        if self.path.exists():
+            control.should_training_stop = True
+            control.should_save = True
+        return control
+
+
 def read_metrics(path: str | Path) -> list[dict[str, Any]]:
     """The training rows of a metrics log (those with a reward), last entry per step (a resume re-logs)."""
     by_step: dict[int, dict[str, Any]] = {}

@@ -1,8 +1,12 @@
-"""Hypothesis strategies for random, semantically valid .gt domains (as token lists) and their layout."""
+"""Hypothesis strategies for random, semantically valid .gt domains (as token lists) and their layout;
+helpers that read a text's comments and tokens."""
 
 from __future__ import annotations
 
 from hypothesis import strategies as st
+
+from compiler.fmt import _parser, _tokens
+from compiler.syntax import _COMMENT_OR_STRING
 
 MEMBERS = ("Apple", "Knife", "Bowl", "Table", "Lamp", "Mug")
 SEPARATORS = (" ", " ", " ", "  ", "\n", "\n  ", " // a note\n", "\n# hash note\n", "\t", "\n\n")
@@ -78,6 +82,7 @@ def domain_tokens(draw, max_subtasks: int = 6) -> list[str]:
         toks += ["pre", *draw(literal_list(params, predicates, member_list, 0))]
         toks += ["post", *draw(literal_list(params, predicates, member_list, 1))]
         toks += ["}"]
+    toks += ["subtask", "Begin", "(", ")", '"begin"', "{", "pre", "none", "post", "free", "}"]  # a start (E405)
     for _ in range(draw(st.integers(0, 2))):
         kind = draw(st.sampled_from(["allow", "forbid"]))
         toks += [kind, draw(st.sampled_from([*names, "*"])), "->", draw(st.sampled_from([*names, "*"]))]
@@ -92,3 +97,11 @@ def render(tokens: list[str], seps: list[str] | None = None) -> str:
 
 
 layouts = st.lists(st.sampled_from(SEPARATORS), min_size=1, max_size=12)
+
+
+def comments(text: str) -> list[str]:
+    return [m.group().rstrip() for m in _COMMENT_OR_STRING.finditer(text) if not m.group().startswith('"')]
+
+
+def token_values(text: str) -> list[tuple[str, str]]:
+    return [(t.type, str(t)) for t in _tokens(_parser().parse(text))]

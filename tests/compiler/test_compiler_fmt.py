@@ -8,27 +8,19 @@ import tempfile
 from pathlib import Path
 
 import pytest
-from gt_strategies import domain_tokens, layouts, render
+from gt_strategies import comments, domain_tokens, layouts, render, token_values
 from hypothesis import HealthCheck, given, settings
 
 from compiler import check_file
 from compiler.cli import main
-from compiler.fmt import FormatError, _parser, _tokens, format_text
-from compiler.syntax import _COMMENT_OR_STRING, parse_text
+from compiler.fmt import FormatError, format_text
+from compiler.syntax import parse_text
 
 REPO = Path(__file__).resolve().parents[2]
 DOMAINS = REPO / "domains"
 BAD = REPO / "tests" / "fixtures" / "bad"
 GOOD = sorted(DOMAINS.glob("*.gt")) + sorted((REPO / "examples").rglob("*.gt"))
 BAD_PARSING = [p for p in sorted(BAD.glob("*.gt")) if parse_text(p.read_text(encoding="utf-8"), p.name)[0]]
-
-
-def comments(text: str) -> list[str]:
-    return [m.group().rstrip() for m in _COMMENT_OR_STRING.finditer(text) if not m.group().startswith('"')]
-
-
-def token_values(text: str) -> list[tuple[str, str]]:
-    return [(t.type, str(t)) for t in _tokens(_parser().parse(text))]
 
 
 def ir_without_sources(path: Path) -> dict:
@@ -161,8 +153,8 @@ def test_syntax_error_is_reported_not_formatted():
 def test_round_trip_on_generated_domains(tokens, seps):
     text = render(tokens, seps)
     out = check_formatting(text)
-    if not comments(text):
-        assert out == format_text(render(tokens))  # whatever the layout, one canonical form
+    if not comments(text) and "\n\n" not in text:  # blank lines and comments are kept; the rest is canonical
+        assert out == format_text(render(tokens))
     with tempfile.TemporaryDirectory() as tmp:
         a, b = Path(tmp) / "a.gt", Path(tmp) / "b.gt"
         a.write_text(text, encoding="utf-8")

@@ -12,16 +12,16 @@ import tempfile
 from datetime import timedelta
 from pathlib import Path
 
+from gt_strategies import comments, token_values
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from compiler.cli import main
+from compiler.fmt import format_text
+from compiler.syntax import parse_text
 
 DOMAINS = Path(__file__).resolve().parents[2] / "domains"
 SHIPPED = sorted(p.name for p in DOMAINS.glob("*.gt"))
-# `gtc compile` is exercised on alfred.gt; the other domains' prompt examples take minutes to build
-# (compiler/backends/prompt.py shortest_plan), so for them only `gtc check` runs here.
-COMPILED = {"alfred.gt"}
 TOKEN = re.compile(r'"(?:\\.|[^"\\\n])*"|\w+|[^\s\w]')
 VOCAB = ["{", "}", "(", ")", ",", ";", "|", ":", "=", "+=", "->", "=>", "*", "+", "not", "none", "pre", "post",
          "subtask", "task", "domain", "metaclass", "predicate", "translate", "target", "allow", "forbid", "extends",
@@ -79,6 +79,20 @@ def assert_clean(code: int, output: str) -> None:
     assert "Traceback" not in output and "internal error" not in output, output
 
 
+def check_fmt(data: bytes) -> None:
+    """Whatever parses formats idempotently and keeps every token and comment."""
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        return
+    if "\x00" in text or parse_text(text, "f.gt")[0] is None:
+        return
+    out = format_text(text)
+    assert format_text(out) == out
+    assert token_values(out) == token_values(text)
+    assert comments(out) == comments(text)
+
+
 @settings(max_examples=50, deadline=timedelta(seconds=30), suppress_health_check=[HealthCheck.too_slow],
           derandomize=False)
 @given(mutated())
@@ -93,8 +107,7 @@ def test_mutated_domains(case):
         assert_clean(code, output)
         if b"\x00" in data:
             assert code == 2
-        if name not in COMPILED:
-            return
+        check_fmt(data)
         out_dir = Path(tmp) / "build" / "out"
         c_code, c_output = run("compile", str(target), "-o", str(out_dir))
         assert_clean(c_code, c_output)

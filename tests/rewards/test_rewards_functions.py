@@ -143,3 +143,25 @@ def test_fast_scorer_agrees_with_the_reference_on_perturbed_rows(domain):
     assert min(kinds["valid"]) >= 3.0  # valid plans: format, nodes, edges, and at least critical coverage
     assert max(kinds["malformed"]) < 4.0
     assert any(v < 3.0 for v in kinds["wrong_object"])
+
+
+def test_completion_prefix_is_put_back_before_scoring(domain):
+    """With an assistant prefill ("<think>" in the prompt), TRL's completion lacks it; the rewards restore it."""
+    body = "plan</think><answer>" + json.dumps({"high_level": GT}) + "</answer>"
+    kw = {"env_objects": [ENV], "gt_plan": [GT]}
+    plain = reward_functions(domain)
+    prefixed = reward_functions(domain, completion_prefix="<think>")
+    assert plain["r_fmt"](completions=[body], **kw) == [0.0]
+    assert prefixed["r_fmt"](completions=[body], **kw) == [1.0]
+    assert [f(completions=[body], **kw) for f in prefixed.values()] == [[1.0]] * 4
+
+
+def test_stop_text_reads_up_to_the_first_answer_close(domain):
+    """The planner stops generating at </answer>; with stop_text the rewards read the completion that far."""
+    text = _answer(GT) + " and then some more text </answer> <answer>{}</answer>"
+    kw = {"env_objects": [ENV], "gt_plan": [GT]}
+    # unstopped, the contract's regex runs on to the last </answer>: the "answer" is not JSON
+    assert reward_functions(domain)["r_fmt"](completions=[text], **kw) == [0.5]
+    stopped = reward_functions(domain, stop_text="</answer>")
+    assert [f(completions=[text], **kw) for f in stopped.values()] == [[1.0]] * 4
+    assert stopped["r_fmt"](completions=["<think>x</think><answer>{"], **kw) == [0.0]  # no stop text: as is

@@ -137,3 +137,27 @@ def test_cli_errors_are_one_line_without_traceback(tmp_path, rows, capsys):
     assert "unknown ablation" in capsys.readouterr().err and not (tmp_path / "new").exists()
     assert main([*base, str(tmp_path / "new"), "--config", smoke, "--domain", str(tmp_path / "nope.gt")]) == 1
     assert "domain not found" in capsys.readouterr().err and not (tmp_path / "new").exists()
+
+
+def test_stop_file_ends_training_after_the_current_step(tmp_path):
+    from transformers import TrainerControl
+
+    from graphthink.training.metrics import StopFile
+
+    cb = StopFile(tmp_path / "STOP")
+    assert not cb.on_step_end(None, None, TrainerControl()).should_training_stop
+    (tmp_path / "STOP").touch()
+    control = cb.on_step_end(None, None, TrainerControl())
+    assert control.should_training_stop and control.should_save
+
+
+def test_assistant_prefix_makes_a_templated_text_prompt(domain, rows):
+    from transformers import AutoTokenizer
+
+    from graphthink.models import resolve_model_dir
+
+    tok = AutoTokenizer.from_pretrained(resolve_model_dir())
+    ds = grpo_dataset(domain, rows["train"], max_rows=2, tokenizer=tok, assistant_prefix="<think>")
+    prompt = ds[0]["prompt"]
+    assert isinstance(prompt, str) and prompt.endswith("<|im_start|>assistant\n<think>")
+    assert "Task graph" in prompt

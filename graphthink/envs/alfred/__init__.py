@@ -1,7 +1,7 @@
 """The symbolic ALFRED / AI2-THOR world (see docs/world.md).
 
 API (stable):
-    world = AlfredWorld.from_floor_plan("FloorPlan1", seed=0, noise=None)   # ~0.3 ms
+    world = AlfredWorld.from_floor_plan("FloorPlan1", seed=0, noise=None)   # ~1 ms
     world.env_objects()            -> {"obj": [...], "rec": [...], "mov": [...], "spec": [...], "fixture": [...]}
     world.counts()                 -> {"Apple": 2, ...}  present instances per object type
     world.kind("Apple")            -> "object" | "receptacle" | "device" | None (not in the scene)
