@@ -96,3 +96,20 @@ def load_causal_lm(model: str | None = None, dtype: torch.dtype = torch.float32,
     if threads is not None:
         torch.set_num_threads(threads)
     return _load(str(resolve_model_dir(model).resolve()), dtype)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """`python -m graphthink.models --prepare`: convert and cache the bundled model (used by setup.sh)."""
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m graphthink.models", description=main.__doc__)
+    parser.add_argument("--prepare", action="store_true", help="convert the bundled GGUF into the cache now")
+    args = parser.parse_args(argv)
+    if args.prepare:
+        path = resolve_model_dir()
+        print(f"bundled model ready: {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -112,7 +112,7 @@ def _apply(counts: dict[tuple, int], sub: Subtask, binding: Mapping[str, str]) -
 
 
 def shortest_plan(domain: Domain, task: TaskType, args: Mapping[str, str], objects: Sequence[str],
-                  max_depth: int = 6, max_states: int = 3_000) -> list[tuple[str, tuple[str, ...]]] | None:
+                  max_depth: int = 6, max_states: int = 1_000_000) -> list[tuple[str, tuple[str, ...]]] | None:
     """Breadth-first search over ground states for the shortest graph path reaching the task goal
     (None when none within `max_depth` steps and `max_states` visited states)."""
     classes = {m.name: set(m.members) for m in domain.metaclasses}
@@ -182,7 +182,7 @@ def _examples(domain: Domain) -> tuple[dict, ...]:
         else:
             extra = {p.default for s in domain.subtasks for p in s.params if p.default}
             objects = sorted(set(args.values()) | extra)
-            plan = shortest_plan(domain, task, args, objects)
+            plan = shortest_plan(domain, task, args, objects, max_states=3_000)
             if plan is None or not task.templates:
                 continue
             used = {a for _, step_args in plan for a in step_args} | set(args.values())

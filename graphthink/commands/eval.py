@@ -1,4 +1,5 @@
-"""`graphthink eval --dataset FILE --planner oracle|search|llm --report DIR`: plan, judge, report."""
+"""`graphthink eval --dataset FILE --planner oracle|search|llm [--ablation NAME,...] --report DIR`: plan, judge,
+run the closed loop under ablations, report. `--env virtualhome` evaluates on the VirtualHome test split."""
 
 from __future__ import annotations
 
@@ -6,16 +7,27 @@ import argparse
 import sys
 from pathlib import Path
 
+from graphthink.ablations import ABLATIONS
+
+ENVS = ("alfred", "virtualhome")
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("eval", help="evaluate planners on a dataset: SR, GC, GPR, MSR/ASR/WTR/AER, time",
                        description=__doc__)
-    p.add_argument("--dataset", required=True, help="JSONL dataset (graphthink dataset ...)")
-    p.add_argument("--domain", default=None, help="domain .gt/IR (default: the dataset rows' own domain)")
+    p.add_argument("--env", default="alfred", choices=ENVS, help="alfred (a JSONL dataset) or virtualhome")
+    p.add_argument("--dataset", default=None, help="JSONL dataset (graphthink dataset ...); --env alfred only")
+    p.add_argument("--domain", default=None, help="domain .gt/IR (default: the dataset rows' own domain; "
+                   "virtualhome: domains/virtualhome.gt)")
     p.add_argument("--planner", default="oracle",
-                   help="comma-separated planners: oracle, search, llm (one report compares them)")
+                   help="comma-separated planners: oracle, search, llm (virtualhome: oracle, llm)")
     p.add_argument("--report", required=True, help="report directory (results.json, report.md, horizon.png)")
-    p.add_argument("--n", type=int, default=None, help="evaluate only the first N tasks")
+    p.add_argument("--n", "--limit", dest="n", type=int, default=None,
+                   help="evaluate only the first N tasks (virtualhome: a subsample of N test tasks)")
+    p.add_argument("--ablation", default=None,
+                   help=f"comma-separated closed-loop ablations to run every plan under: {', '.join(ABLATIONS)}")
+    p.add_argument("--replanner", default="rule", choices=("rule", "llm"),
+                   help="closed loop's replanner: rule-based or the LLM (--backend/--model, --constrained)")
     p.add_argument("--search-mode", default="beam", choices=("beam", "astar"), help="search baseline variant")
     p.add_argument("--beam", type=int, default=4, help="beam width of the search baseline (1 = greedy)")
     p.add_argument("--backend", default=None, help="LLM backend spec (graphthink.planner.make_backend)")
@@ -27,7 +39,32 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(run=run)
 
 
+def _fail(message: str) -> int:
+    print(f"graphthink eval: error: {message}", file=sys.stderr)
+    return 2
+
+
+def _names(text: str, known: tuple[str, ...] | dict, what: str) -> tuple[list[str], str | None]:
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    bad = [n for n in names if n not in known]
+    if bad or not names:
+        return names, f"unknown {what} '{','.join(bad)}' (choose from: {', '.join(known)})"
+    return names, None
+
+
 def run(args: argparse.Namespace) -> int:
+    if args.env == "virtualhome":
+        return _run_virtualhome(args)
+    if args.dataset is None:
+        return _fail("--dataset is required with --env alfred")
+    if args.replanner != "rule" and not args.ablation:
+        return _fail("--replanner applies to the closed loop: give --ablation too")
+    ablations: list[str] = []
+    if args.ablation is not None:
+        ablations, err = _names(args.ablation, ABLATIONS, "ablation")
+        if err:
+            return _fail(err)
+
     from graphthink.datasets.rows import read_rows
     from graphthink.domain import REPO_ROOT, load_domain
     from graphthink.eval import evaluate, make_planner, results, summarize, write_report
@@ -37,20 +74,15 @@ def run(args: argparse.Namespace) -> int:
     if args.n is not None:
         rows = rows[: max(args.n, 0)]
     if not rows:
-        print(f"graphthink eval: error: {args.dataset}: no tasks", file=sys.stderr)
-        return 2
-    names = [n.strip() for n in args.planner.split(",") if n.strip()]
-    bad = [n for n in names if n not in PLANNERS]
-    if bad or not names:
-        print(f"graphthink eval: error: unknown planner '{','.join(bad)}' (choose from: {', '.join(PLANNERS)})",
-              file=sys.stderr)
-        return 2
+        return _fail(f"{args.dataset}: no tasks")
+    names, err = _names(args.planner, PLANNERS, "planner")
+    if err:
+        return _fail(err)
     domain_path = args.domain or str(REPO_ROOT / rows[0].domain)
     domain = load_domain(domain_path)
     missing = sorted({r.task_type for r in rows} - set(domain.task_by_name))
     if missing:
-        print(f"graphthink eval: error: {domain_path}: no task type {', '.join(missing)}", file=sys.stderr)
-        return 2
+        return _fail(f"{domain_path}: no task type {', '.join(missing)}")
     opts = {"mode": args.search_mode, "width": args.beam, "backend": args.backend, "model": args.model,
             "strategy": args.strategy, "constrained": args.constrained, "verify": not args.no_verify}
     runs = {}
@@ -59,11 +91,68 @@ def run(args: argparse.Namespace) -> int:
         label = getattr(planner, "name", name)
         runs[label] = evaluate(domain, rows, planner, progress=not args.quiet, name=label)
     meta = {"dataset": str(args.dataset), "domain": str(domain_path), "tasks": len(rows), "planners": list(runs)}
-    out = write_report(args.report, results(runs, meta))
+    res = results(runs, meta)
+    if ablations:
+        res["ablations"] = _ablations(args, domain, rows, runs, ablations)
+    out = write_report(args.report, res)
     for label, items in runs.items():
         s = summarize(items)
         print(f"{label}: Acc {100 * s['accuracy']:.2f}%  SR {100 * s['sr']:.2f}%  GC {100 * s['gc']:.2f}%  "
               f"GPR {100 * s['gpr']:.2f}%  MSR {100 * s['msr']:.2f}  ASR {100 * s['asr']:.2f}  "
               f"WTR {100 * s['wtr']:.2f}  AER {100 * s['aer']:.2f}  {s['seconds']:.4f} s/plan")
+    for label, by_ab in res.get("ablations", {}).get("planners", {}).items():
+        for name, a in by_ab.items():
+            s = a["summary"]
+            print(f"{label} / {name}: SR {100 * s['sr']:.2f}%  GC {100 * s['gc']:.2f}%  "
+                  f"replans {s['replans']:.2f}  steps {s['steps']:.1f}")
     print(f"report: {Path(out) / 'report.md'}")
+    return 0
+
+
+def _ablations(args: argparse.Namespace, domain, rows, runs, ablations: list[str]) -> dict:
+    from graphthink.eval.closed_loop import ablation_results, run_ablation
+
+    gen = None
+    if args.replanner == "llm":
+        from graphthink.planner import make_backend
+        from graphthink.replanning.backends import ReplanGenerator
+
+        gen = ReplanGenerator(make_backend(args.backend, model=args.model), constrained=args.constrained)
+    loops = {label: {name: run_ablation(domain, rows, items, name, gen, progress=not args.quiet, label=label)
+                     for name in ablations} for label, items in runs.items()}
+    return ablation_results(loops, args.replanner)
+
+
+def _run_virtualhome(args: argparse.Namespace) -> int:
+    from graphthink.eval.virtualhome import DEFAULT_DOMAIN, VH_PLANNERS
+
+    if args.ablation is not None:
+        return _fail("--ablation is not supported with --env virtualhome (the closed loop runs in ALFRED only)")
+    if args.replanner != "rule":
+        return _fail("--replanner is not supported with --env virtualhome (no closed loop there)")
+    if args.dataset is not None:
+        return _fail("--dataset is not used with --env virtualhome (it evaluates the VirtualHome task set's "
+                     "test split; --limit N subsamples it)")
+    if args.n is not None and args.n <= 0:
+        return _fail(f"--limit {args.n}: must be positive")
+    names, err = _names(args.planner, VH_PLANNERS, "planner for --env virtualhome")
+    if err:
+        return _fail(err)
+
+    from graphthink.domain import load_domain
+    from graphthink.envs.virtualhome.evaluate import summarize
+    from graphthink.eval import virtualhome
+
+    domain_path = args.domain or DEFAULT_DOMAIN
+    domain = load_domain(domain_path)
+    if "virtualhome" not in domain.translations:
+        return _fail(f"{domain_path}: the domain has no VirtualHome translation (use domains/virtualhome.gt or "
+                     "domains/alfred_virtualhome.gt)")
+    res = virtualhome.run(domain, names, args.report, args.n, args.backend, args.model, args.strategy,
+                          args.constrained, not args.no_verify, progress=not args.quiet)
+    for label, js in res.items():
+        s = summarize(js)
+        print(f"{label}: success {s['success']}%  executable {s['executable']}% on {s['tasks']} tasks; "
+              f"errors {s['errors']}")
+    print(f"report: {Path(args.report) / 'summary.md'}")
     return 0

@@ -54,8 +54,23 @@ def markdown(res: Mapping) -> str:
         lines += [*_table([(h, s) for h, s in p["by_horizon"].items()], "subtasks"), ""]
         lines += [f"## {name}: by task type", ""]
         lines += [*_table([(t, s) for t, s in p["by_task_type"].items()], "task type"), ""]
+    if "ablations" in res:
+        lines += _ablation_table(res["ablations"])
     lines += ["![horizon figure](horizon.png)", ""]
     return "\n".join(lines)
+
+
+def _ablation_table(ab: Mapping) -> list[str]:
+    lines = ["## Closed-loop ablations", "",
+             f"Each planner's plan run through the closed loop (replanner: {ab['replanner']}). SR/GC in %; replans "
+             "and low-level steps are means per task.", "",
+             "| planner | ablation | n | SR | GC | replans | steps |", "|---|---|---|---|---|---|---|"]
+    for planner, by_ab in ab["planners"].items():
+        for name, a in by_ab.items():
+            s = a["summary"]
+            lines.append(f"| {planner} | {name} | {int(s['n'])} | {_pct(s['sr'])} | {_pct(s['gc'])} | "
+                         f"{s['replans']:.2f} | {s['steps']:.1f} |")
+    return [*lines, ""]
 
 
 def horizon_figure(res: Mapping, path: Path) -> None:

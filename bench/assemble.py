@@ -1,0 +1,50 @@
+"""Assemble BENCHMARKS.md from the per-area results in bench/results/ (each written by its benchmark).
+
+Usage: python bench/assemble.py   (rewrites BENCHMARKS.md in the repository root)
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+ORDER = [
+    ("compile.md", "Compiler (issue 2): bench/compile.py"),
+    ("world.md", "ALFRED world and executor (issue 3): bench/world.py"),
+    ("eval.md", "Datasets, oracle and task-graph search baseline (issue 3): graphthink eval"),
+    ("planner.md", "Planner (issue 4): strategies x decoding x verification, bench/decode.py"),
+    ("rewards.md", "Rewards (issue 5): bench/rewards.py"),
+    ("grpo.md", "GRPO training on this CPU (issue 5): graphthink train"),
+    ("replan.md", "Scene graph and event-driven replanning (issue 6): bench/replan.py"),
+    ("virtualhome.md", "VirtualHome (issue 7)"),
+]
+
+HEADER = """# Benchmarks
+
+Every number below was measured on this project's development machine: x86_64, **2 CPU cores shared with
+other jobs**, no GPU (no device was lent in the session that produced them), Python 3.11, torch 2.13 CPU.
+Ratios are measured side by side in one run; absolute seconds are inflated by CPU contention and should be
+compared only within a table. Each section names the command that produced it; the sections are the files in
+`bench/results/`, assembled by `python bench/assemble.py`.
+
+"""
+
+
+def main() -> None:
+    parts = [HEADER]
+    for name, title in ORDER:
+        path = ROOT / "bench" / "results" / name
+        if not path.is_file():
+            continue
+        body = path.read_text(encoding="utf-8").strip().splitlines()
+        if body and body[0].startswith("# "):
+            body = body[1:]
+        body = [("#" + line) if line.startswith("#") else line for line in body]
+        parts.append(f"## {title}\n\n(from `bench/results/{name}`)\n" + "\n".join(body).strip() + "\n")
+    text = "\n".join(parts)
+    (ROOT / "BENCHMARKS.md").write_text(text, encoding="utf-8")
+    print(f"wrote BENCHMARKS.md ({len(text.splitlines())} lines)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,68 @@
+"""`graphthink eval --env virtualhome`: plans for the VirtualHome test split (the oracle's GT plans or the LLM
+planner's), executed in the evolving-graph simulator by graphthink.envs.virtualhome.evaluate."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+from compiler.ir import Domain
+from graphthink.datasets.virtualhome import VHTask
+from graphthink.envs.virtualhome.evaluate import PlanFn, evaluate, gt_plans, planner_view, write_report
+
+VH_PLANNERS = ("oracle", "llm")
+DEFAULT_DOMAIN = "domains/virtualhome.gt"
+
+
+def vh_tasks(n: int | None = None, seed: int = 0, test_fraction: float = 0.3) -> tuple[list[VHTask],
+                                                                                         list[VHTask]]:
+    """(train, test): the task set's split; `n` subsamples the test split over the families."""
+    from graphthink.datasets.virtualhome import load_tasks, split, subsample
+
+    train, test = split(load_tasks(), test_fraction, seed)
+    return train, (subsample(test, n, seed) if n else test)
+
+
+def llm_plan_fn(domain: Domain, train: Sequence[VHTask], backend, strategy: str, constrained: bool,
+                verify: bool, k: int = 2) -> PlanFn:
+    """The LLM planner as a PlanFn (rag/few_shot examples from the train split, in `domain`'s names)."""
+    from graphthink.planner import Planner
+    from graphthink.planner.prompting import Example
+
+    examples = None
+    if strategy in ("rag", "few_shot"):
+        examples = [Example(t.instruction, t.gt_plan, planner_view(domain, t)[0]) for t in train]
+    planner = Planner(domain, backend, strategy=strategy, constrained=constrained, verify=verify,
+                      examples=examples, k=k)
+
+    def plan_fn(task: VHTask):
+        env, initial = planner_view(domain, task)
+        try:
+            res = planner.plan(task.instruction, env, extra_state=initial)
+        except ValueError as err:  # no subtask of the domain can take the task's objects
+            return [], f"unsupported: {err}"
+        return res.plan, ("" if res.plan else "parsing: the planner's output has no parsable steps")
+
+    return plan_fn
+
+
+def run(domain: Domain, names: Sequence[str], out: str | Path, n: int | None, backend_spec: str | None = None,
+        model: str | None = None, strategy: str = "task_graph", constrained: bool = False, verify: bool = True,
+        progress: bool = True) -> dict[str, list]:
+    """Evaluate each planner in `names` on the (subsampled) test split and write the report into `out`."""
+    train, tasks = vh_tasks(n)
+    results = {}
+    backend = None
+    for name in names:
+        if name == "oracle":
+            fn, label = gt_plans, "oracle"
+        else:
+            if backend is None:
+                from graphthink.planner import make_backend
+
+                backend = make_backend(backend_spec, model)
+            fn = llm_plan_fn(domain, train, backend, strategy, constrained, verify)
+            label = f"llm-{strategy}" + ("-constrained" if constrained else "")
+        results[label] = evaluate(domain, tasks, fn, name=label, progress=progress)
+    write_report(Path(out), results)
+    return results
