@@ -138,6 +138,7 @@ class Executor:
         self.events: list[ExecutionEvent] = []
         self.related: set[str] = set()  # task-related types whose sightings are cached
         self.seen: dict[str, dict[str, int]] = {}  # type -> {instance: location} (memory)
+        self.final_put: dict[str, str] = {}  # object type -> receptacle type of its last PutObject in the plan
         self.placed: set[str] = set()  # instances a PutObject of this plan put down (memory)
         self.touched: dict[str, str] = {}  # type -> last instance interacted with (memory)
         self.used_receptacle: dict[str, str] = {}  # receptacle type -> instance this plan put things in (memory)
@@ -150,7 +151,10 @@ class Executor:
 
     # ------------------------------------------------------------------ public
     def relate(self, steps: Sequence[Step]) -> None:
-        """Declare the task-related types (the plan's arguments and their slices) whose sightings are cached."""
+        """Declare the task-related types (the plan's arguments and their slices) whose sightings are cached,
+        and where the plan finally puts each type (objects put there count as placed, see `placed`)."""
+        self.final_put = {s.args[0]: s.args[1] for s in steps if s.action in (PUT_SUBTASK, PUTPICK_SUBTASK)
+                          and len(s.args) == 2}
         sliceable = self.world.cls.sliceable
         for s in steps:
             for a in s.args:
@@ -247,7 +251,8 @@ class Executor:
         if name == GOTO:
             target = args[0]
             acquire = nxt is not None and nxt[0] == PICKUP and nxt[1][0] == target
-            ctx[target] = self._goto(target, acquire, ctx)
+            opening = nxt is not None and nxt[0] == OPEN and nxt[1][0] == target and main_is_open(binding)
+            ctx[target] = self._goto(target, acquire, ctx, opening)
             return
         if name == PICKUP:
             t = args[0]
@@ -271,7 +276,8 @@ class Executor:
                 self._act(Action(OPEN, rid), recovery=True)
             self._act(Action(PUT, oid, rid))
             if self.memory:
-                self.placed.add(oid)
+                if self.final_put.get(w.type_of(oid), w.type_of(rid)) == w.type_of(rid):
+                    self.placed.add(oid)  # where the plan finally wants it: later pickups take another one
                 self._record(oid)
                 if rid in w.receptacles:
                     self.used_receptacle[w.type_of(rid)] = rid
@@ -323,7 +329,7 @@ class Executor:
                 return
 
     # ------------------------------------------------------------------ navigation and search
-    def _goto(self, target: str, acquire: bool, ctx: dict[str, str]) -> str:
+    def _goto(self, target: str, acquire: bool, ctx: dict[str, str], opening: bool = False) -> str:
         w = self.world
         kind = w.kind(target)
         if kind is None:
@@ -331,6 +337,9 @@ class Executor:
                          Action(GOTO, target).text())
         if kind in ("receptacle", "device"):
             iid = target if target in w.receptacles or target in w.devices else None
+            closed = [i for i in w.instances(target) if i not in w.opened] if opening and iid is None else []
+            if closed:  # an OpenObject(type) subtask: open one that is still closed, the nearest first
+                iid = min(closed, key=lambda i: (w.distance(w.location, w.location_of(i) or 0), i))
             if iid is None and self.memory:
                 iid = self.used_receptacle.get(target)
             if iid is None:
@@ -357,15 +366,17 @@ class Executor:
     def _find(self, t: str, acquire: bool) -> str | None:
         exclude = self.placed if (self.memory and acquire) else set()
         if self.memory:
-            if not acquire and t in self.touched and self._usable(self.touched[t]):
-                iid = self.touched[t]
-                if self._reach(iid):
-                    return iid
+            last = self.touched.get(t)
+            # The instance this plan handled last (cleaned, heated, put down for a moment) unless it is placed.
+            if last is not None and last not in exclude and self._usable(last) and self._reach(last):
+                return last
             for iid in self._known(t, exclude):
                 if self._reach(iid):
                     return iid
         found = self._explore(t, exclude)
-        if found is None and exclude:
+        # Reuse an instance the plan already placed only after an exhaustive search; a search that may not
+        # open containers leaves "not found" to the replanner (which can decide to look inside them).
+        if found is None and exclude and self.search_closed:
             for iid in self._known(t, set()):
                 if self._reach(iid):
                     self._note(f"no other {t} found: reusing {iid}")
@@ -487,3 +498,11 @@ def diagnose(domain: Domain, world: AlfredWorld, steps: Sequence[Step], index: i
     if any(made.get(a, 0) >= max(1, used.get(a, 0)) for a in grounded):
         return WRONG_ORDER, texts
     return MISSING_STEP, texts
+
+
+PUT_SUBTASK, PUTPICK_SUBTASK = "PutObject", "PutPickObject"
+
+
+def main_is_open(binding: Binding) -> bool:
+    """Is the subtask being expanded an OpenObject (rather than, e.g., HeatObject's door opening)?"""
+    return binding.subtask.name == OPEN

@@ -145,7 +145,7 @@ class _Recorder:
             elif "|" in a.target:
                 changes += self.memory.interact(a.name, a.target, w.type_of(a.target))
                 if a.name == OPEN:
-                    self.opened.append(w.type_of(a.target))
+                    self.opened.append(a.target)
             changes += self.memory.observe(self.perception.look())
         self.changes += changes
         if self.on_action is not None:
@@ -184,8 +184,9 @@ def run_episode(domain: Domain, vocab: Vocabulary, episode: Episode, replanner: 
         executed += 1
         for box in recorder.opened:
             memory.mark_searched(box)
-            if replanner is not None:
-                replanner.rules.searched.add(box)
+            box_type = world.type_of(box)
+            if replanner is not None and box_type not in memory.closed_containers():
+                replanner.rules.searched.add(box_type)  # every known instance of the type is opened now
         recorder.opened = []
         rec = _record(res, recorder.changes)
         trace.subtasks.append(rec)

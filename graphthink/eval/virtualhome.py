@@ -8,7 +8,8 @@ from pathlib import Path
 
 from compiler.ir import Domain
 from graphthink.datasets.virtualhome import VHTask
-from graphthink.envs.virtualhome.evaluate import PlanFn, evaluate, gt_plans, planner_view, write_report
+from graphthink.envs.virtualhome.evaluate import PlanFn, evaluate, planner_view, write_report
+from graphthink.envs.virtualhome.transfer import to_cross_domain
 
 VH_PLANNERS = ("oracle", "llm")
 DEFAULT_DOMAIN = "domains/virtualhome.gt"
@@ -21,6 +22,20 @@ def vh_tasks(n: int | None = None, seed: int = 0, test_fraction: float = 0.3) ->
 
     train, test = split(load_tasks(), test_fraction, seed)
     return train, (subsample(test, n, seed) if n else test)
+
+
+def oracle_plan_fn(domain: Domain) -> PlanFn:
+    """The task's GT plan; in a cross-domain layer (domains/alfred_virtualhome.gt) the GT plan rewritten into
+    its subtasks (graphthink.envs.virtualhome.transfer, as `python -m graphthink.envs.virtualhome gt`)."""
+
+    def plan_fn(task: VHTask):
+        steps = task.plan_steps()
+        if all(s.action in domain.subtask_by_name for s in steps):
+            return steps, ""
+        steps, _ = to_cross_domain(domain, steps)
+        return steps, "" if steps else "unsupported: no step of the GT plan has a cross-domain counterpart"
+
+    return plan_fn
 
 
 def llm_plan_fn(domain: Domain, train: Sequence[VHTask], backend, strategy: str, constrained: bool,
@@ -55,7 +70,7 @@ def run(domain: Domain, names: Sequence[str], out: str | Path, n: int | None, ba
     backend = None
     for name in names:
         if name == "oracle":
-            fn, label = gt_plans, "oracle"
+            fn, label = oracle_plan_fn(domain), "oracle"
         else:
             if backend is None:
                 from graphthink.planner import make_backend

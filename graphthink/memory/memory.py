@@ -236,8 +236,11 @@ class SceneGraphMemory:
                 out.append(node.type)
         return out
 
-    def mark_searched(self, type_name: str) -> list[Change]:
-        return [c for n in self.graph.of_type(type_name) for c in self.graph.set_attr(n.id, "searched", True, "opened")]
+    def mark_searched(self, node_id: str) -> list[Change]:
+        """The container `node_id` was opened and looked into."""
+        if node_id not in self.graph.nodes:
+            return []
+        return list(self.graph.set_attr(node_id, "searched", True, "opened"))
 
     def to_json(self) -> dict:
         data = self.graph.to_json()

@@ -36,6 +36,7 @@ class RuleState:
 
     searched: set[str] = field(default_factory=set)
     retried: set[str] = field(default_factory=set)
+    proposed: dict[str, int] = field(default_factory=dict)  # container type -> OpenObject revisions proposed
 
 
 @dataclass(frozen=True)
@@ -95,9 +96,11 @@ def _search(ctx: RuleContext, target: str) -> Repair:
     others = sorted(t for t in ctx.scene_types if t in vocab.closable and vocab.can_hold(t, target))
     held = _held(ctx)
     for box in dict.fromkeys([*known, *others]):
-        if box in ctx.state.searched:
+        # A type is searched again only while the scene graph knows more of its instances than were proposed.
+        if box in ctx.state.searched and ctx.state.proposed.get(box, 0) >= len(mem.graph.of_type(box)):
             continue
         ctx.state.searched.add(box)
+        ctx.state.proposed[box] = ctx.state.proposed.get(box, 0) + 1
         for prefix in _open_prefixes(ctx, box, held):
             revision = (*prefix, *ctx.rest)
             if ctx.valid(revision):
