@@ -167,7 +167,7 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as err:
         print(f"gtc {args.command}: error: {err.strerror or err}: {err.filename or ''}".rstrip(": "), file=sys.stderr)
         return EXIT_UNUSABLE
-    except Exception as err:  # noqa: BLE001 - gtc never shows a traceback; GTC_DEBUG=1 does
+    except Exception as err:
         if os.environ.get("GTC_DEBUG"):
             raise
         print(f"gtc {args.command}: internal error: {type(err).__name__}: {err} "

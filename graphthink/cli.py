@@ -29,7 +29,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
-    except Exception as err:  # noqa: BLE001 - the CLI turns every failure into one clear line
+    except Exception as err:
         from compiler.diagnostics import CompileError
 
         if isinstance(err, CompileError):

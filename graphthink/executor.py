@@ -150,11 +150,12 @@ class Executor:
         self._rng = random.Random(zlib.crc32(f"{world.name}|{world.seed}|policy".encode()))
 
     # ------------------------------------------------------------------ public
-    def relate(self, steps: Sequence[Step]) -> None:
+    def relate(self, steps: Sequence[Step], whole_plan: bool = True) -> None:
         """Declare the task-related types (the plan's arguments and their slices) whose sightings are cached,
         and where the plan finally puts each type (objects put there count as placed, see `placed`)."""
-        self.final_put = {s.args[0]: s.args[1] for s in steps if s.action in (PUT_SUBTASK, PUTPICK_SUBTASK)
-                          and len(s.args) == 2}
+        if whole_plan:
+            self.final_put = {s.args[0]: s.args[1] for s in steps if s.action in (PUT_SUBTASK, PUTPICK_SUBTASK)
+                              and len(s.args) == 2}
         sliceable = self.world.cls.sliceable
         for s in steps:
             for a in s.args:
@@ -188,7 +189,7 @@ class Executor:
         """Expand and execute one subtask; on failure the event is also appended to `self.events`."""
         self._index = self._calls if index is None else index
         self._calls += 1
-        self.relate([step])
+        self.relate([step], whole_plan=False)
         start = len(self.trace)
         self._notes = []
         ctx: dict[str, str] = {}

@@ -11,16 +11,9 @@ from dataclasses import dataclass
 from functools import cache
 
 from graphthink.envs.alfred.data import Classes, classes
+from graphthink.envs.alfred.thor import THOR_PROPERTIES
 from graphthink.plan import Step
 
-THOR_PROPERTIES: dict[str, frozenset[str]] = {
-    "breakable": frozenset({"Bowl", "CellPhone", "Cup", "Egg", "Laptop", "Mug", "Plate", "Statue", "Vase",
-                            "WineBottle"}),
-    "canFillWithLiquid": frozenset({"Bowl", "Cup", "Kettle", "Mug", "Pot", "WateringCan", "WineBottle"}),
-    "dirtyable": frozenset({"Bowl", "Cloth", "Cup", "Mug", "Pan", "Plate", "Pot"}),
-    "cookable": frozenset({"BreadSliced", "Potato", "PotatoSliced"}),
-    "canBeUsedUp": frozenset({"DishSponge", "SoapBar", "SoapBottle", "TissueBox", "ToiletPaper"}),
-}
 SPEC_TARGETS = {"HeatObject": ("Microwave",), "CoolObject": ("Fridge",), "CleanObject": ("SinkBasin", "BathtubBasin"),
                 "FillObjectWithLiquid": ("SinkBasin", "BathtubBasin"), "CookObject": ("StoveBurner",),
                 "ToggleObject": ("DeskLamp", "FloorLamp"), "ToggleObjectOff": ("DeskLamp", "FloorLamp")}

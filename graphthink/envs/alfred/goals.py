@@ -18,6 +18,8 @@ if TYPE_CHECKING:
     from graphthink.envs.alfred.world import AlfredWorld
 
 MAX_ASSIGNMENTS = 50_000
+_FLAGS = frozenset({"hot", "cold", "clean", "sliced", "broken", "filled", "emptied", "thrown", "dirty", "cooked",
+                    "used_up", "dropped", "pushed"})  # object flags of world._Obj
 
 
 def _slot(term: Term, values: Mapping[str, str]) -> str:
@@ -32,7 +34,7 @@ def holds(world: AlfredWorld, predicate: str, args: Sequence[str]) -> bool:
         return args[1] in world.ancestors(args[0])
     if predicate == "holding":
         return world.held == args[0]
-    if predicate in ("hot", "cold", "clean", "sliced"):
+    if predicate in _FLAGS:
         o = world.objects.get(args[0])
         return o is not None and getattr(o, predicate)
     if predicate == "is_on":

@@ -7,7 +7,11 @@ from dataclasses import dataclass, field
 # Low-level action names (ALFRED's interaction actions plus navigation).
 GOTO, PICKUP, PUT, OPEN, CLOSE = "GotoLocation", "PickupObject", "PutObject", "OpenObject", "CloseObject"
 TOGGLE_ON, TOGGLE_OFF, SLICE = "ToggleObjectOn", "ToggleObjectOff", "SliceObject"
-ACTIONS = (GOTO, PICKUP, PUT, OPEN, CLOSE, TOGGLE_ON, TOGGLE_OFF, SLICE)
+# AI2-THOR interactions that ALFRED does not use (domains/alfred_novel.gt).
+BREAK, FILL, EMPTY, THROW = "BreakObject", "FillObjectWithLiquid", "EmptyLiquidFromObject", "ThrowObject"
+DIRTY, COOK, USE_UP, DROP, PUSH = "DirtyObject", "CookObject", "UseUpObject", "DropHandObject", "PushObject"
+NOVEL_ACTIONS = (BREAK, FILL, EMPTY, THROW, DIRTY, COOK, USE_UP, DROP, PUSH)
+ACTIONS = (GOTO, PICKUP, PUT, OPEN, CLOSE, TOGGLE_ON, TOGGLE_OFF, SLICE, *NOVEL_ACTIONS)
 
 # Error kinds of a failed low-level action.
 PRECONDITION = "precondition"  # a state requirement is missing: not holding it, hand full, closed, no knife

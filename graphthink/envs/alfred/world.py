@@ -7,6 +7,12 @@ pick "the one in view". Heat, cool and clean are inferred from state, as ALFRED 
 microwave when it is switched on becomes hot; in the fridge when it is closed, cold; in a sink or bathtub
 basin when its faucet is switched on, clean. Like ALFRED's thor_env (heated_objects, cooled_objects,
 cleaned_objects), the three are independent and never undone: a cooled egg heated later is hot and cold.
+
+The nine AI2-THOR interactions of domains/alfred_novel.gt (BreakObject, FillObjectWithLiquid, ...) follow
+AI2-THOR's object metadata (graphthink/envs/alfred/thor.py) and leave flags of the same kind: broken, filled,
+emptied, thrown, dirty, cooked, used_up, dropped, pushed (dirty records that the object was made dirty;
+DirtyObject also clears clean, washing sets clean again). A thrown object lands in the receptacle the agent
+faces (its last GotoLocation) when that one can hold it, else on the floor of this location, like a dropped one.
 """
 
 from __future__ import annotations
@@ -19,9 +25,16 @@ from dataclasses import dataclass
 from compiler.ir import Domain, Literal, TaskType
 from graphthink.envs.alfred.data import SLICES_PER_OBJECT, Classes, FloorPlan, classes, floor_plan
 from graphthink.envs.alfred.goals import check_literals
+from graphthink.envs.alfred.thor import HEAT_SOURCES, THOR_PROPERTIES, WATER_SOURCES
 from graphthink.envs.alfred.types import (
     AFFORDANCE,
+    BREAK,
     CLOSE,
+    COOK,
+    DIRTY,
+    DROP,
+    EMPTY,
+    FILL,
     GOTO,
     HALLUCINATION,
     INVALID,
@@ -29,10 +42,13 @@ from graphthink.envs.alfred.types import (
     OPEN,
     PICKUP,
     PRECONDITION,
+    PUSH,
     PUT,
     SLICE,
+    THROW,
     TOGGLE_OFF,
     TOGGLE_ON,
+    USE_UP,
     Action,
     Feedback,
     GoalReport,
@@ -55,12 +71,18 @@ class PerceptionNoise:
     seed: int = 0
 
 
+NOVEL_FLAGS = ("broken", "filled", "emptied", "thrown", "dirty", "cooked", "used_up", "dropped", "pushed")
+FLAGS = ("hot", "cold", "clean", "sliced", *NOVEL_FLAGS)  # per-object state flags (goal predicates of the same name)
+
+
 class _Obj:
-    __slots__ = ("clean", "cold", "gone", "hot", "id", "parent", "sliced", "type")
+    __slots__ = ("gone", "id", "parent", "type", *FLAGS)
 
     def __init__(self, oid: str, otype: str, parent: str | None) -> None:
         self.id, self.type, self.parent = oid, otype, parent
-        self.hot = self.cold = self.clean = self.sliced = self.gone = False
+        self.gone = False
+        for f in FLAGS:
+            setattr(self, f, False)
 
 
 class AlfredWorld:
@@ -82,6 +104,8 @@ class AlfredWorld:
         self.opened: set[str] = set()
         self.on: set[str] = set()
         self.held: str | None = None
+        self.floor: dict[str, int] = {}  # thrown / dropped objects lying on the floor -> their location
+        self.facing: str | None = None  # the instance of the last GotoLocation (where a throw lands)
         self.steps = 0
         self.nav_cost = 0
         self.history: list[Feedback] = []
@@ -123,10 +147,13 @@ class AlfredWorld:
         w.objects = {}
         for k, o in self.objects.items():
             n = _Obj(o.id, o.type, o.parent)
-            n.hot, n.cold, n.clean, n.sliced, n.gone = o.hot, o.cold, o.clean, o.sliced, o.gone
+            n.gone = o.gone
+            for f in FLAGS:
+                setattr(n, f, getattr(o, f))
             w.objects[k] = n
         w.children = {k: dict(v) for k, v in self.children.items()}
         w.opened, w.on, w.history = set(self.opened), set(self.on), list(self.history)
+        w.floor = dict(self.floor)
         if self._noise_rng is not None:
             w._noise_rng = random.Random()
             w._noise_rng.setstate(self._noise_rng.getstate())
@@ -202,7 +229,7 @@ class AlfredWorld:
             if o.gone:
                 return None
             if o.parent is None:
-                return self.location
+                return self.floor.get(o.id, self.location)
             if o.parent in self.receptacles:
                 return self.receptacles[o.parent].location
             o = self.objects.get(o.parent)
@@ -231,11 +258,9 @@ class AlfredWorld:
         return sorted(self._at_loc)
 
     def state(self, iid: str) -> dict[str, bool]:
-        """Flags of an instance: hot, cold, clean, sliced, opened, on."""
+        """Flags of an instance: hot, cold, clean, sliced, the novel ones (broken, filled, ...), opened, on."""
         o = self.objects.get(iid)
-        flags = {"hot": False, "cold": False, "clean": False, "sliced": False}
-        if o is not None:
-            flags = {"hot": o.hot, "cold": o.cold, "clean": o.clean, "sliced": o.sliced}
+        flags = {f: o is not None and bool(getattr(o, f)) for f in FLAGS}
         return {**flags, "opened": iid in self.opened, "on": iid in self.on}
 
     # ------------------------------------------------------------------ perception
@@ -244,6 +269,10 @@ class AlfredWorld:
         for rid in self._at_loc.get(self.location, ()):
             if rid in self.opened or not self.receptacles[rid].openable:
                 self._collect(rid, out)
+        for oid, loc in self.floor.items():
+            if loc == self.location:
+                out.append(oid)
+                self._collect(oid, out)
         return out
 
     def _collect(self, parent: str, out: list[str]) -> None:
@@ -258,13 +287,15 @@ class AlfredWorld:
         if iid in self.devices:
             return self.devices[iid].location == self.location
         o = self.objects.get(iid)
-        if o is None or o.gone or o.parent is None:
+        if o is None or o.gone or (o.parent is None and iid not in self.floor):
             return False
+        root = iid
         for anc in self.ancestors(iid):
             r = self.receptacles.get(anc)
             if r is not None:
                 return r.location == self.location and (not r.openable or anc in self.opened)
-        return False
+            root = anc
+        return self.floor.get(root) == self.location
 
     def observe(self) -> Observation:
         """The agent's view: receptacles and devices here, objects on them and inside the open ones."""
@@ -344,6 +375,7 @@ class AlfredWorld:
         assert dest is not None
         cost = self.distance(self.location, dest)
         self.location = dest
+        self.facing = t
         self.nav_cost += cost
         return self._ok(action, t, f"arrived at location {dest} ({', '.join(self._at_loc.get(dest, ()))})", cost)
 
@@ -358,11 +390,17 @@ class AlfredWorld:
             return self._missing(action, action.target)
         o = self.objects[oid]
         parent = o.parent
-        assert parent is not None
-        del self.children[parent][oid]
-        o.parent = None
+        self._detach(oid)
         self.held = oid
         return self._ok(action, oid, f"picked up {oid}", parent=parent)
+
+    def _detach(self, oid: str) -> None:
+        """Take an object off its receptacle (or up from the floor)."""
+        o = self.objects[oid]
+        if o.parent is not None:
+            del self.children[o.parent][oid]
+        self.floor.pop(oid, None)
+        o.parent = None
 
     def _put(self, action: Action) -> Feedback:
         held = self.held
@@ -480,18 +518,143 @@ class AlfredWorld:
         if o.type not in self.cls.sliceable:
             return self._fail(action, AFFORDANCE, f"a {o.type} cannot be sliced")
         parent = o.parent
-        assert parent is not None
-        del self.children[parent][oid]
+        floor = self.floor.get(oid)
+        self._detach(oid)
         o.gone = o.sliced = True
         stype = o.type + "Sliced"
         start = sum(1 for x in self.objects.values() if x.type == stype)
         made = []
         for k in range(start + 1, start + 1 + SLICES_PER_OBJECT):
             s = self._add(f"{stype}|{k}", stype, parent)
-            s.hot, s.cold, s.clean = o.hot, o.cold, o.clean
+            for f in ("hot", "cold", "clean", "dirty", "cooked"):
+                setattr(s, f, getattr(o, f))
+            if floor is not None:
+                self.floor[s.id] = floor
             made.append(s.id)
         return self._ok(action, oid, f"sliced {oid} into {', '.join(made)}",
                         changes=(("sliced", oid), *(("created", m) for m in made)), parent=parent)
+
+    # ------------------------------------------------------------------ AI2-THOR interactions (alfred_novel.gt)
+    def _held_or_visible(self, action: Action, prop: str | None, verb: str, held_only: bool = False
+                         ) -> str | Feedback:
+        """The instance an action is about: the held one of that type (or id), else (unless `held_only`) one in
+        view; checked against AI2-THOR's property `prop` (None: anything pickupable or movable)."""
+        t, held = action.target, self.held
+        if held is not None and t in (held, self.objects[held].type):
+            oid: str | None = held
+        elif held_only:
+            extra = f" (holding {held})" if held else " (hand is empty)"
+            return self._fail(action, PRECONDITION, f"not holding {t}{extra}")
+        else:
+            oid = self._resolve_here(t, ("object",))
+        if oid is None:
+            if self.kind(t) in ("receptacle", "device"):
+                return self._fail(action, AFFORDANCE, f"a {t} cannot be {verb}")
+            return self._missing(action, t)
+        otype = self.objects[oid].type
+        able = THOR_PROPERTIES[prop] if prop else (self.cls.pickupable | self.cls.movable)
+        if otype not in able:
+            return self._fail(action, AFFORDANCE, f"a {otype} cannot be {verb}")
+        return oid
+
+    def _set(self, action: Action, oid: str, message: str, flag: str, **also: bool) -> Feedback:
+        o = self.objects[oid]
+        setattr(o, flag, True)
+        for f, v in also.items():
+            setattr(o, f, v)
+        return self._ok(action, oid, message, changes=((flag, oid),))
+
+    def _here_types(self) -> set[str]:
+        return ({self.receptacles[r].type for r in self._at_loc.get(self.location, ())}
+                | {self.devices[d].type for d in self._dev_at.get(self.location, ())})
+
+    def _break(self, action: Action) -> Feedback:
+        oid = self._held_or_visible(action, "breakable", "broken")
+        if isinstance(oid, Feedback):
+            return oid
+        if self.objects[oid].broken:
+            return self._fail(action, PRECONDITION, f"{oid} is already broken")
+        return self._set(action, oid, f"broke {oid}", "broken")
+
+    def _fill(self, action: Action) -> Feedback:
+        oid = self._held_or_visible(action, "canFillWithLiquid", "filled with liquid", held_only=True)
+        if isinstance(oid, Feedback):
+            return oid
+        if not self._here_types() & set(WATER_SOURCES):
+            return self._fail(action, PRECONDITION, f"no water here to fill {oid} ({', '.join(WATER_SOURCES)})")
+        return self._set(action, oid, f"filled {oid} with water", "filled")
+
+    def _empty(self, action: Action) -> Feedback:
+        oid = self._held_or_visible(action, "canFillWithLiquid", "emptied", held_only=True)
+        if isinstance(oid, Feedback):
+            return oid
+        if not self.objects[oid].filled:
+            return self._fail(action, PRECONDITION, f"{oid} is not filled")
+        return self._set(action, oid, f"poured the liquid out of {oid}", "emptied", filled=False)
+
+    def _release(self, oid: str, into: str | None) -> str:
+        """Let go of the held object: into receptacle `into`, else onto the floor here; says where it went."""
+        self.held = None
+        if into is not None:
+            self.objects[oid].parent = into
+            self.children.setdefault(into, {})[oid] = None
+            return into
+        self.floor[oid] = self.location
+        return "the floor"
+
+    def _throw(self, action: Action) -> Feedback:
+        oid = self._held_or_visible(action, None, "thrown", held_only=True)
+        if isinstance(oid, Feedback):
+            return oid
+        r = self.facing if self.facing in self.receptacles else None
+        if r is not None and (self.receptacles[r].location != self.location
+                              or (self.receptacles[r].openable and r not in self.opened)
+                              or not self.cls.can_contain(self.receptacles[r].type, self.objects[oid].type)):
+            r = None
+        self.objects[oid].thrown = True
+        where = self._release(oid, r)
+        return self._ok(action, oid, f"threw {oid}: it landed in/on {where}", changes=(("thrown", oid),), parent=r)
+
+    def _dirty(self, action: Action) -> Feedback:
+        oid = self._held_or_visible(action, "dirtyable", "made dirty")
+        if isinstance(oid, Feedback):
+            return oid
+        return self._set(action, oid, f"made {oid} dirty", "dirty", clean=False)
+
+    def _cook(self, action: Action) -> Feedback:
+        oid = self._held_or_visible(action, "cookable", "cooked", held_only=True)
+        if isinstance(oid, Feedback):
+            return oid
+        if not self._here_types() & set(HEAT_SOURCES):
+            return self._fail(action, PRECONDITION, f"nothing here to cook {oid} on ({', '.join(HEAT_SOURCES)})")
+        return self._set(action, oid, f"cooked {oid}", "cooked")
+
+    def _use_up(self, action: Action) -> Feedback:
+        oid = self._held_or_visible(action, "canBeUsedUp", "used up", held_only=True)
+        if isinstance(oid, Feedback):
+            return oid
+        if self.objects[oid].used_up:
+            return self._fail(action, PRECONDITION, f"{oid} is already used up")
+        return self._set(action, oid, f"used up {oid}", "used_up")
+
+    def _drop(self, action: Action) -> Feedback:
+        oid = self._held_or_visible(action, None, "dropped", held_only=True)
+        if isinstance(oid, Feedback):
+            return oid
+        self.objects[oid].dropped = True
+        self._release(oid, None)
+        return self._ok(action, oid, f"dropped {oid} on the floor", changes=(("dropped", oid),))
+
+    def _push(self, action: Action) -> Feedback:
+        t, held = action.target, self.held
+        oid = self._resolve_here(t, ("object",))
+        if oid is None:
+            if held is not None and t in (held, self.objects[held].type):
+                return self._fail(action, PRECONDITION, f"cannot push {held} while holding it")
+            if self.kind(t) in ("receptacle", "device"):
+                return self._fail(action, AFFORDANCE, f"a {t} cannot be pushed")
+            return self._missing(action, t)
+        return self._set(action, oid, f"pushed {oid}", "pushed")
 
     # ------------------------------------------------------------------ goals
     def check_goal(self, task: TaskType, args: Mapping[str, str]) -> GoalReport:
@@ -508,4 +671,6 @@ class AlfredWorld:
 
 _HANDLERS = {GOTO: AlfredWorld._goto, PICKUP: AlfredWorld._pickup, PUT: AlfredWorld._put, OPEN: AlfredWorld._open,
              CLOSE: AlfredWorld._close, TOGGLE_ON: AlfredWorld._toggle_on, TOGGLE_OFF: AlfredWorld._toggle_off,
-             SLICE: AlfredWorld._slice}
+             SLICE: AlfredWorld._slice, BREAK: AlfredWorld._break, FILL: AlfredWorld._fill,
+             EMPTY: AlfredWorld._empty, THROW: AlfredWorld._throw, DIRTY: AlfredWorld._dirty, COOK: AlfredWorld._cook,
+             USE_UP: AlfredWorld._use_up, DROP: AlfredWorld._drop, PUSH: AlfredWorld._push}
