@@ -5,26 +5,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import pytest
-
 from compiler import check_file
 from compiler.taskgraph import explain
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-@pytest.fixture(scope="module")
-def vh():
-    from graphthink.domain import load_domain
-
-    return load_domain(ROOT / "domains" / "virtualhome.gt")
-
-
-@pytest.fixture(scope="module")
-def alf_vh():
-    from graphthink.domain import load_domain
-
-    return load_domain(ROOT / "domains" / "alfred_virtualhome.gt")
 
 
 def test_virtualhome_compiles_without_diagnostics():

@@ -19,20 +19,6 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
-def vh():
-    from graphthink.domain import load_domain
-
-    return load_domain(ROOT / "domains" / "virtualhome.gt")
-
-
-@pytest.fixture(scope="module")
-def alf_vh():
-    from graphthink.domain import load_domain
-
-    return load_domain(ROOT / "domains" / "alfred_virtualhome.gt")
-
-
-@pytest.fixture(scope="module")
 def laundry():
     return next(t for t in load_tasks(["Wash clothes"]) if t.id == "27_2")
 
