@@ -48,6 +48,8 @@ from graphthink.envs.alfred.world import AlfredWorld
 from graphthink.plan import Step
 from graphthink.semantics import Binding, apply, bind, initial_state, unmet
 
+PUT_SUBTASK, PUTPICK_SUBTASK = "PutObject", "PutPickObject"  # subtasks whose last argument is a destination
+
 # Event kinds.
 LOW_LEVEL_ERROR = "low_level_error"  # the world refused an action the policy cannot repair
 NOT_FOUND = "not_found"  # the object exists but the bounded search did not find a usable instance
@@ -252,7 +254,8 @@ class Executor:
         if name == GOTO:
             target = args[0]
             acquire = nxt is not None and nxt[0] == PICKUP and nxt[1][0] == target
-            opening = nxt is not None and nxt[0] == OPEN and nxt[1][0] == target and main_is_open(binding)
+            # an OpenObject subtask (not, e.g., HeatObject's door): pick an instance that is still closed
+            opening = binding.subtask.name == OPEN and nxt is not None and nxt[0] == OPEN and nxt[1][0] == target
             ctx[target] = self._goto(target, acquire, ctx, opening)
             return
         if name == PICKUP:
@@ -499,11 +502,3 @@ def diagnose(domain: Domain, world: AlfredWorld, steps: Sequence[Step], index: i
     if any(made.get(a, 0) >= max(1, used.get(a, 0)) for a in grounded):
         return WRONG_ORDER, texts
     return MISSING_STEP, texts
-
-
-PUT_SUBTASK, PUTPICK_SUBTASK = "PutObject", "PutPickObject"
-
-
-def main_is_open(binding: Binding) -> bool:
-    """Is the subtask being expanded an OpenObject (rather than, e.g., HeatObject's door opening)?"""
-    return binding.subtask.name == OPEN

@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
     for i, step in enumerate(result.plan, 1):
         console.print(f"  {i:>2}. {step.text()}")
     for err in result.errors:
-        console.print(f"  [yellow]verifier:[/] {err.message if hasattr(err, 'message') else err}")
+        console.print(f"  [yellow]verifier:[/] {err.feedback()}")
     console.print("[bold]ground truth[/] " + ", ".join(row.gt_plan))
     replanner = Replanner(domain, ReplanGenerator(backend, constrained=not args.unconstrained))
     episode = from_row(row, plan=tuple(result.plan))

@@ -45,7 +45,7 @@ def test_eval_ablations_report(dataset, tmp_path):
     # replanning only adds: the full loop does at least as well as the loop without it, and it replans
     assert by_ab["full"]["summary"]["sr"] >= by_ab["no_replan"]["summary"]["sr"]
     assert by_ab["full"]["summary"]["gc"] >= by_ab["no_replan"]["summary"]["gc"]
-    assert by_ab["full"]["summary"]["sr"] > 0.0
+    assert by_ab["full"]["summary"]["sr"] == 1.0  # oracle plans + the full loop: every task succeeds
     md = (out / "report.md").read_text()
     assert "| oracle | full | 4 |" in md and "| oracle | no_replan | 4 |" in md
 
