@@ -20,7 +20,7 @@ import jinja2
 
 from compiler.ir import Domain, Literal, Subtask, TaskType
 
-STRATEGIES = ("task_graph", "zero_shot", "few_shot", "cot", "rag")
+STRATEGIES = ("task_graph", "compact", "zero_shot", "few_shot", "cot", "rag")
 PLAN_CLASSES = ("obj", "rec", "mov", "spec")
 OUTPUT_FORMAT = '<think>reasoning</think><answer>{"high_level": ["Action(Arg, ...)", ...]}</answer>'
 
@@ -249,10 +249,18 @@ def _escape(text: str) -> str:
     return text.replace("{{", "{ {").replace("{%", "{ %").replace("{#", "{ #")
 
 
+COMPACT_HEADER = "Plan the instruction as {domain} task-graph subtasks."
+
+
 def prompt_template(domain: Domain, strategy: str = "task_graph") -> str:
-    """The jinja2 template text of a strategy's prompt, with the domain-static parts filled in."""
+    """The jinja2 template text of a strategy's prompt, with the domain-static parts filled in.
+
+    `compact` is the trained planner's prompt (~100 tokens): one header line naming the domain, the scene's
+    objects per meta-class and the instruction. The task graph is learnt in training, not restated per call."""
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown prompting strategy {strategy!r}; choose from {', '.join(STRATEGIES)}")
+    if strategy == "compact":
+        return _escape(COMPACT_HEADER.format(domain=domain.name)) + "\n" + _ENV_BLOCK.split("\n", 1)[1]
     graph = strategy == "task_graph"
     parts = [_escape(role_text(domain)), ""]
     parts.append(_escape(_lines("Meta-classes:", class_lines(domain))))

@@ -5,14 +5,15 @@ from __future__ import annotations
 import argparse
 import sys
 
-NAMES = ("alfred", "long", "novel")
+NAMES = ("alfred", "long", "novel", "composed")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("dataset", help="generate a task dataset (ALFRED splits, long-horizon, novel tasks)",
                        description=__doc__)
     p.add_argument("kind", choices=NAMES, help="alfred: ALFRED's 7 task types; long: 17 composed types "
-                   "(7-12 subtasks); novel: 10 types with alfred_novel.gt's new skills")
+                   "(7-12 subtasks); novel: 10 types with alfred_novel.gt's new skills; composed: 2-3 of the 7 "
+                   "types joined in one train-scene task (training data)")
     p.add_argument("--out", required=True, help="output JSONL file (written atomically)")
     p.add_argument("--split", default="train", choices=("train", "valid_seen", "valid_unseen"),
                    help="ALFRED split (alfred only): scenes as ALFRED splits them")
@@ -24,16 +25,19 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from graphthink.datasets.compose import generate_composed
     from graphthink.datasets.generators import DEFAULT_N, Stats, generate, spec_for
     from graphthink.datasets.rows import write_rows
 
     name = args.split if args.kind == "alfred" else args.kind
-    n = DEFAULT_N[name] if args.n is None else args.n
+    n = (1000 if name == "composed" else DEFAULT_N[name]) if args.n is None else args.n
     if n < 1:
         print("graphthink dataset: error: --n must be at least 1", file=sys.stderr)
         return 2
     stats = Stats()
-    count = write_rows(args.out, generate(spec_for(name), n, args.seed, progress=not args.quiet, stats=stats))
+    rows = generate_composed(n, args.seed, progress=not args.quiet, stats=stats) if name == "composed" else \
+        generate(spec_for(name), n, args.seed, progress=not args.quiet, stats=stats)
+    count = write_rows(args.out, rows)
     rejected = ", ".join(f"{k}: {v}" for k, v in sorted(stats.rejected.items())) or "none"
     print(f"wrote {count} tasks to {args.out} (candidates rejected: {rejected})")
     return 0

@@ -1,7 +1,8 @@
 """`graphthink demo`: the main job on the embedded default, end to end in one command.
 
 Compiles domains/alfred.gt, generates an ALFRED task in an unseen floor plan (valid_unseen), plans it with the
-bundled SmolLM2-135M-Instruct (task-graph prompt, graph-constrained decoding, Verify -> Feedback -> Correct),
+trained planner (SmolLM2-135M-Instruct + the shipped LoRA adapter; state-aware constrained decoding,
+Verify -> Feedback -> Correct),
 then runs the closed loop in the symbolic ALFRED world (memory-aware executor, scene-graph memory, event-driven
 replanning with the model and the task-graph rule fallback) and prints the trace and the outcome.
 """
@@ -21,8 +22,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--task-type", default=TASK_TYPES[0], choices=TASK_TYPES)
     p.add_argument("--seed", type=int, default=0, help="task sampling seed (default 0)")
-    p.add_argument("--unconstrained", action="store_true", help="decode without the task-graph grammar")
-    p.add_argument("--model", default=None, help="local model directory (default: bundled SmolLM2-135M)")
+    p.add_argument("--unconstrained", action="store_true", help="decode without the task-graph grammar and the "
+                   "state-aware step mask")
+    p.add_argument("--model", default=None, help="the trained planner (default), 'base' for the untrained "
+                   "SmolLM2-135M-Instruct, or a local HF model / LoRA adapter directory")
     p.add_argument("--trace", type=Path, help="also write the closed-loop trace JSON here")
     p.set_defaults(run=run)
 
@@ -36,6 +39,7 @@ def run(args: argparse.Namespace) -> int:
     from graphthink.envs.alfred import AlfredWorld
     from graphthink.loop import ablation, run_episode
     from graphthink.memory.vocab import Vocabulary
+    from graphthink.models import default_strategy, model_label
     from graphthink.planner import Planner, make_backend
     from graphthink.replanning.backends import ReplanGenerator
     from graphthink.replanning.episodes import from_row
@@ -55,7 +59,11 @@ def run(args: argparse.Namespace) -> int:
     console.print(f"[bold]task[/] {row.id} in {row.floor_plan} (unseen scene): {row.instruction}")
     console.print("[bold]objects[/] " + "; ".join(f"{c}: {len(v)}" for c, v in env.items()))
     backend = make_backend(model=args.model)
-    planner = Planner(domain, backend, strategy="task_graph", constrained=not args.unconstrained)
+    strategy = default_strategy(args.model)
+    console.print(f"[bold]planner[/] {model_label(args.model)}, {strategy} prompt, "
+                  f"{'unconstrained' if args.unconstrained else 'state-aware constrained'} decoding")
+    planner = Planner(domain, backend, strategy=strategy, constrained=not args.unconstrained,
+                      state_aware=not args.unconstrained)
     result = planner.plan(row.instruction, env)
     console.print(f"[bold]plan[/] ({result.seconds:.1f} s, {result.iterations} verification round(s), "
                   f"{'valid' if result.valid else 'INVALID'}):")
@@ -72,4 +80,4 @@ def run(args: argparse.Namespace) -> int:
     printer.outcome(trace)
     if args.trace is not None:
         _write_json(args.trace, trace.to_json())
-    return 0
+    return 0 if trace.success else 1

@@ -32,8 +32,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--beam", type=int, default=4, help="beam width of the search baseline (1 = greedy)")
     p.add_argument("--backend", default=None, help="LLM backend spec (graphthink.planner.make_backend)")
     p.add_argument("--model", default=None, help="LLM model (path or name) for the backend")
-    p.add_argument("--strategy", default="task_graph", help="LLM prompting strategy")
+    p.add_argument("--strategy", default=None, help="LLM prompting strategy (default: the one the model was "
+                   "trained on: compact for the shipped planner, task_graph for --model base)")
     p.add_argument("--constrained", action="store_true", help="LLM: graph-constrained decoding")
+    p.add_argument("--state-aware", action="store_true",
+                   help="state-aware constrained decoding: only subtasks whose preconditions hold (implies "
+                        "--constrained)")
     p.add_argument("--no-verify", action="store_true", help="LLM: no verify -> feedback -> correct loop")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
@@ -84,7 +88,8 @@ def run(args: argparse.Namespace) -> int:
     if missing:
         return _fail(f"{domain_path}: no task type {', '.join(missing)}")
     opts = {"mode": args.search_mode, "width": args.beam, "backend": args.backend, "model": args.model,
-            "strategy": args.strategy, "constrained": args.constrained, "verify": not args.no_verify}
+            "strategy": args.strategy, "constrained": args.constrained, "verify": not args.no_verify,
+            "state_aware": args.state_aware}
     runs = {}
     for name in names:
         planner = make_planner(name, domain, **opts)

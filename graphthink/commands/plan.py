@@ -17,8 +17,13 @@ def register(subparsers) -> None:
     p.add_argument("--objects", required=True,
                    help="scene objects: Apple,Knife,CounterTop,... (split into meta-classes by the domain) "
                         "or a JSON file ({metaclass: [names]} or a list of names)")
-    p.add_argument("--strategy", choices=STRATEGIES, default="task_graph")
+    p.add_argument("--strategy", choices=STRATEGIES, default=None,
+                   help="prompting strategy (default: the model's own: compact for the shipped planner, "
+                        "task_graph for --model base)")
     p.add_argument("--constrained", action="store_true", help="graph-constrained decoding (xgrammar)")
+    p.add_argument("--state-aware", action="store_true",
+                   help="state-aware constrained decoding: only subtasks whose preconditions hold (implies "
+                        "--constrained)")
     p.add_argument("--no-verify", action="store_true", help="skip the verify -> feedback -> correct loop")
     p.add_argument("--max-iterations", type=int, default=3, help="generations at most, first one included")
     p.add_argument("--max-new-tokens", type=int, default=192)
@@ -42,7 +47,10 @@ def run(args: argparse.Namespace) -> int:
     env = load_objects(domain, args.objects)
     examples = load_examples(args.examples) if args.examples else None
     backend = make_backend(args.backend, args.model)
-    planner = Planner(domain, backend, strategy=args.strategy, constrained=args.constrained,
+    from graphthink.models import default_strategy
+
+    strategy = args.strategy or default_strategy(args.model)
+    planner = Planner(domain, backend, strategy=strategy, constrained=args.constrained, state_aware=args.state_aware,
                       verify=not args.no_verify, max_iterations=args.max_iterations,
                       max_new_tokens=args.max_new_tokens, examples=examples, retriever=args.retriever)
     result = planner.plan(args.instruction, env)

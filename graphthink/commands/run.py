@@ -38,11 +38,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--planner", default=None, choices=PLANNERS,
                    help="initial plan: given (the task's plan; default for --task), search (task-graph beam "
                         "search baseline), llm (default for --instruction)")
-    p.add_argument("--strategy", default="task_graph", help="LLM planner prompting strategy (e.g. rag, zero_shot)")
+    p.add_argument("--strategy", default=None, help="LLM planner prompting strategy (default: the model's own)")
     p.add_argument("--replanner", default="rule", choices=REPLANNERS,
                    help="decision source: rule (task graph + scene graph) or llm (model, rule fallback)")
-    p.add_argument("--model", default=None, help="local model directory (default: bundled SmolLM2-135M)")
+    p.add_argument("--model", default=None, help="the trained planner (default), 'base' for the untrained "
+                   "SmolLM2-135M-Instruct, or a local HF model / LoRA adapter directory")
     p.add_argument("--constrained", action="store_true", help="graph-constrained decoding for the LLM")
+    p.add_argument("--state-aware", action="store_true",
+                   help="state-aware constrained decoding: only subtasks whose preconditions hold (implies "
+                        "--constrained)")
     p.add_argument("--max-replans", type=int, default=6, help="revision budget (default 6)")
     p.add_argument("--max-subtasks", type=int, default=40, help="executed-subtask bound (default 40)")
     p.add_argument("--trace", type=Path, help="write the trace JSON here")

@@ -1,4 +1,5 @@
-"""`graphthink train`: GRPO with the task-graph rewards on TRL (see docs/training.md)."""
+"""`graphthink train`: SFT (TRL SFTTrainer) and GRPO with the task-graph rewards (TRL GRPOTrainer); see
+docs/training.md. The config's `stage` picks one; GRPO continues an SFT adapter given as `init_adapter`."""
 
 from __future__ import annotations
 
@@ -7,15 +8,21 @@ import sys
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    p = subparsers.add_parser("train", help="GRPO-train the planner with the task-graph rewards (TRL)",
-                              description="GRPO-train the planner with the task-graph rewards (TRL GRPOTrainer).")
+    p = subparsers.add_parser("train", help="train the planner: SFT on GT plans, GRPO with the task-graph rewards",
+                              description="Train the planner: SFT (TRL SFTTrainer) or GRPO with the task-graph "
+                                          "rewards (TRL GRPOTrainer), as the config's `stage` says.")
     p.add_argument("--domain", default=None, help="a .gt file, build dir or IR JSON (default: domains/alfred.gt)")
-    p.add_argument("--dataset", required=True, help="training rows (JSONL: instruction, env_objects, gt_plan, ...)")
+    p.add_argument("--dataset", required=True, action="append",
+                   help="training rows (JSONL: instruction, env_objects, gt_plan, ...); repeat to join sets")
     p.add_argument("--config", required=True, help="training config (YAML or JSON), e.g. configs/cpu_smoke.yaml")
     p.add_argument("--output", required=True, help="output directory (checkpoints, metrics, plot, model/)")
     p.add_argument("--resume", action="store_true", help="continue from the latest checkpoint in --output")
     p.add_argument("--ablation", default=None, help="override the config's ablation row (see docs/training.md)")
-    p.add_argument("--max-steps", type=int, default=None, help="override grpo.max_steps")
+    p.add_argument("--max-steps", type=int, default=None, help="override max_steps of the stage")
+    p.add_argument("--stage", choices=("sft", "grpo"), default=None, help="override the config's stage")
+    p.add_argument("--stop-after", type=int, default=None,
+                   help="end after this step, keeping the learning-rate schedule of --max-steps")
+    p.add_argument("--init-adapter", default=None, help="GRPO: start from this SFT adapter directory")
     p.set_defaults(run=run)
 
 
@@ -23,16 +30,30 @@ def run(args: argparse.Namespace) -> int:
     from graphthink.domain import load_domain
     from graphthink.rewards import ablation_settings
     from graphthink.training.config import load_config
+    from graphthink.training.data import load_rows
     from graphthink.training.grpo import train
+    from graphthink.training.sft import train_sft
 
     config = load_config(args.config)
+    if args.stage is not None:
+        config = config.model_copy(update={"stage": args.stage})
+    if args.init_adapter is not None:
+        config = config.model_copy(update={"init_adapter": args.init_adapter})
+    if args.stop_after is not None:
+        config = config.model_copy(update={"stop_after": args.stop_after})
     if args.ablation is not None:
         ablation_settings(args.ablation)  # fail early on an unknown row
         config = config.model_copy(update={"ablation": args.ablation})
     if args.max_steps is not None:
-        config = config.model_copy(update={"grpo": {**config.grpo, "max_steps": args.max_steps}})
+        key = config.stage
+        config = config.model_copy(update={key: {**getattr(config, key), "max_steps": args.max_steps}})
     domain = load_domain(args.domain)
-    result = train(domain, args.dataset, config, args.output, resume=args.resume)
+    rows = [r for path in args.dataset for r in load_rows(path)]
+    label = " + ".join(args.dataset)
+    if config.stage == "sft":
+        result = train_sft(domain, rows, config, args.output, resume=args.resume, dataset_label=label)
+    else:
+        result = train(domain, rows, config, args.output, resume=args.resume, dataset_label=label)
     print(f"trained {result.steps} steps -> {result.model_dir} (metrics {result.metrics}"
           + (f", plot {result.plot})" if result.plot else ")"), file=sys.stderr)
     return 0

@@ -9,7 +9,7 @@ the dataset row (the oracle; the search baseline, which is given the task's goal
 from __future__ import annotations
 
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
@@ -89,28 +89,48 @@ def make_planner(name: str, domain: Domain, **opts: Any) -> Any:
     if name == "search":
         return SearchPlanner(domain, mode=opts.get("mode", "beam"), width=int(opts.get("width", 4)))
     if name == "llm":
+        from graphthink.models import default_strategy
         from graphthink.planner import Planner as LLMPlanner
         from graphthink.planner import make_backend
 
         backend = make_backend(opts.get("backend"), opts.get("model"))
-        planner = LLMPlanner(domain, backend, strategy=opts.get("strategy", "task_graph"),
-                             constrained=bool(opts.get("constrained", False)), verify=bool(opts.get("verify", True)),
-                             max_iterations=int(opts.get("max_iterations", 3)))
-        planner.name = f"llm-{opts.get('strategy', 'task_graph')}" + ("-constrained" if opts.get("constrained") else "")
+        strategy = opts.get("strategy") or default_strategy(opts.get("model"))
+        state_aware = bool(opts.get("state_aware", False))
+        planner = LLMPlanner(domain, backend, strategy=strategy, constrained=bool(opts.get("constrained", False)),
+                             verify=bool(opts.get("verify", True)), max_iterations=int(opts.get("max_iterations", 3)),
+                             state_aware=state_aware)
+        mode = "-state" if state_aware else "-constrained" if opts.get("constrained") else ""
+        planner.name = f"llm-{strategy}{mode}"
         return planner
     raise ValueError(f"unknown planner '{name}' (choose from: {', '.join(PLANNERS)})")
 
 
-def run_planner(planner: Any, row: Row) -> tuple[list[Step], Any, float]:
-    """(steps, raw result, seconds) for one row; step strings are parsed, unparsable ones dropped."""
-    t0 = time.perf_counter()
-    res = planner.plan_task(row) if isinstance(planner, TaskPlanner) else planner.plan(row.instruction,
-                                                                                          row.env_objects)
-    wall = time.perf_counter() - t0
+def _steps(res: Any) -> list[Step]:
     steps = []
     for s in getattr(res, "plan", []) or []:
         step = s if isinstance(s, Step) else Step.parse(str(s))
         if step is not None:
             steps.append(step)
-    seconds = float(getattr(res, "seconds", 0.0) or wall)
-    return steps, res, seconds
+    return steps
+
+
+def run_planner(planner: Any, row: Row) -> tuple[list[Step], Any, float]:
+    """(steps, raw result, seconds) for one row; step strings are parsed, unparsable ones dropped."""
+    return run_planner_many(planner, [row])[0]
+
+
+def run_planner_many(planner: Any, rows: Sequence[Row]) -> list[tuple[list[Step], Any, float]]:
+    """run_planner for several rows; an LLM planner plans them in one batch (`plan_many`)."""
+    if len(rows) > 1 and hasattr(planner, "plan_many"):
+        t0 = time.perf_counter()
+        results = planner.plan_many([(r.instruction, r.env_objects) for r in rows], batch_size=len(rows))
+        share = (time.perf_counter() - t0) / len(rows)
+        return [(_steps(res), res, share) for res in results]
+    out = []
+    for row in rows:
+        t0 = time.perf_counter()
+        res = planner.plan_task(row) if isinstance(planner, TaskPlanner) else planner.plan(row.instruction,
+                                                                                              row.env_objects)
+        wall = time.perf_counter() - t0
+        out.append((_steps(res), res, float(getattr(res, "seconds", 0.0) or wall)))
+    return out

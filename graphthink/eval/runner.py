@@ -11,16 +11,22 @@ from compiler.ir import Domain
 from graphthink.datasets.affordances import alfred_affordances
 from graphthink.datasets.rows import Row
 from graphthink.eval.metrics import Judgement, judge
-from graphthink.eval.planners import run_planner
+from graphthink.eval.planners import run_planner_many
 
 
 def evaluate(domain: Domain, rows: Sequence[Row], planner: Any, progress: bool = True,
-             name: str = "") -> list[Judgement]:
-    """Plan every row with `planner` and judge the plan (affordances: ALFRED + AI2-THOR object properties)."""
+             name: str = "", batch_size: int = 16) -> list[Judgement]:
+    """Plan every row with `planner` and judge the plan (affordances: ALFRED + AI2-THOR object properties).
+    An LLM planner plans `batch_size` rows per batched generation; each row is charged its share of the time."""
     affords = alfred_affordances().allowed
     out = []
-    for row in tqdm(rows, desc=f"eval {name or getattr(planner, 'name', 'planner')}", unit="task",
-                    disable=not progress):
-        steps, res, seconds = run_planner(planner, row)
-        out.append(judge(domain, row, steps, seconds, int(getattr(res, "iterations", 0) or 0), affords))
+    bar = tqdm(total=len(rows), desc=f"eval {name or getattr(planner, 'name', 'planner')}", unit="task",
+               disable=not progress)
+    step = batch_size if hasattr(planner, "plan_many") and batch_size > 1 else 1
+    for start in range(0, len(rows), step):
+        chunk = rows[start:start + step]
+        for row, (steps, res, seconds) in zip(chunk, run_planner_many(planner, chunk), strict=True):
+            out.append(judge(domain, row, steps, seconds, int(getattr(res, "iterations", 0) or 0), affords))
+        bar.update(len(chunk))
+    bar.close()
     return out

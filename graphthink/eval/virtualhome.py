@@ -62,12 +62,16 @@ def llm_plan_fn(domain: Domain, train: Sequence[VHTask], backend, strategy: str,
 
 
 def run(domain: Domain, names: Sequence[str], out: str | Path, n: int | None, backend_spec: str | None = None,
-        model: str | None = None, strategy: str = "task_graph", constrained: bool = False, verify: bool = True,
+        model: str | None = None, strategy: str | None = None, constrained: bool = False, verify: bool = True,
         progress: bool = True) -> dict[str, list]:
     """Evaluate each planner in `names` on the (subsampled) test split and write the report into `out`."""
     train, tasks = vh_tasks(n)
     results = {}
     backend = None
+    # The shipped planner is trained on ALFRED only: VirtualHome keeps the base model and the task-graph prompt
+    # unless asked otherwise (cross-domain transfer is `--model planner`).
+    model = model or "base"
+    strategy = strategy or "task_graph"
     for name in names:
         if name == "oracle":
             fn, label = oracle_plan_fn(domain), "oracle"

@@ -1,15 +1,17 @@
 """LLM backends behind one interface: `generate(prompts, max_new_tokens, temperature=..., constraint=...)`.
 
-- TransformersBackend: a local causal LM (graphthink.models), greedy or sampled, with a prompt-prefix KV cache
-  (the static part of the planning prompt is computed once) and grammar-constrained decoding with xgrammar,
-  jumping forward over forced text (after `"PickupObject(` only obj|mov names can follow; after a full name
-  the `)"` is forced) so forced tokens cost one batched forward pass instead of one pass each.
+- TransformersBackend: a local causal LM (graphthink.models), greedy or sampled. One prompt: a prompt-prefix KV
+  cache (the static part of the planning prompt is computed once) and grammar-constrained decoding with
+  xgrammar, jumping forward over forced text as the tokens the model itself writes (the forced string is
+  re-tokenized with the text before it and its last token is left to the model, so `)"` + `,` stays the `)",`
+  the model was trained on). Several prompts: one batched forward pass per token, a matcher per row.
 - OpenAIBackend: any OpenAI-compatible chat-completions server (vLLM, llama.cpp, `graphthink serve`), with
   timeouts, retries with backoff and a one-line error when the server is down.
 - ScriptedBackend: returns given outputs; for tests only.
 
 A prompt is a string (sent as one user message) or a list of chat messages. `constraint` is an EBNF grammar
-(compiler.backends.decoding.plan_grammar); None means unconstrained.
+(compiler.backends.decoding.plan_grammar), a PlanConstraint (the grammar plus the state-aware step oracle, see
+graphthink.planner.constraint), a list of those (one per prompt), or None (unconstrained).
 """
 
 from __future__ import annotations
@@ -24,7 +26,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Protocol, Union
 
+from graphthink.planner.constraint import PlanConstraint, StepFilter
+
 Prompt = Union[str, list]  # noqa: UP007 - runtime alias
+Constraint = Union[str, PlanConstraint, None]  # noqa: UP007 - runtime alias
 STOP_TEXT = "</answer>"
 CONTRACT_PREFIX = "<think>"
 
@@ -65,7 +70,7 @@ class Backend(Protocol):
     name: str
 
     def generate(self, prompts: Sequence[Prompt], max_new_tokens: int = 256, *, temperature: float = 0.0,
-                 constraint: str | None = None) -> list[str]: ...
+                 constraint: Constraint | list[Constraint] = None) -> list[str]: ...
 
 
 def as_messages(prompt: Prompt) -> list[dict]:
@@ -85,9 +90,10 @@ class ScriptedBackend:
 
     def generate(self, prompts, max_new_tokens=256, *, temperature=0.0, constraint=None):
         out = []
-        for p in prompts:
+        per_row = constraint if isinstance(constraint, list) else [constraint] * len(prompts)
+        for p, c in zip(prompts, per_row, strict=True):
             self.prompts.append(p)
-            self.constraints.append(constraint)
+            self.constraints.append(c.grammar if isinstance(c, PlanConstraint) else c)
             if self._fn is not None:
                 out.append(self._fn(p))
             else:
@@ -137,11 +143,12 @@ class OpenAIBackend:
 
     def generate(self, prompts, max_new_tokens=256, *, temperature=0.0, constraint=None):
         out = []
-        for p in prompts:
+        per_row = constraint if isinstance(constraint, list) else [constraint] * len(prompts)
+        for p, c in zip(prompts, per_row, strict=True):
             body = {"model": self.model, "messages": as_messages(p), "max_tokens": max_new_tokens,
                     "temperature": temperature}
-            if constraint is not None:
-                body[self.grammar_field] = constraint
+            if c is not None:  # a server gets the grammar; state-aware filtering needs a local backend
+                body[self.grammar_field] = c.grammar if isinstance(c, PlanConstraint) else c
             reply = self._post(body)
             try:
                 out.append(reply["choices"][0]["message"]["content"] or "")
@@ -157,13 +164,16 @@ class TransformersBackend:
     name = "transformers"
 
     def __init__(self, model: str | None = None, threads: int | None = 1, jump_forward: bool = True,
-                 seed: int = 0, grammar_cache: int = 64, contract_prefix: str | None = CONTRACT_PREFIX):
+                 seed: int = 0, grammar_cache: int = 64, contract_prefix: str | None = CONTRACT_PREFIX,
+                 dtype: str = "float32"):
         import torch
 
         from graphthink.models import load_causal_lm
 
+        if dtype not in ("float32", "bfloat16"):
+            raise ValueError(f"dtype must be float32 or bfloat16, not {dtype!r}")
         self.torch = torch
-        self.model, self.tok = load_causal_lm(model, threads=threads)
+        self.model, self.tok = load_causal_lm(model, dtype=getattr(torch, dtype), threads=threads)
         self.model_name = model or "smollm2-135m-instruct"
         self.jump_forward = jump_forward
         self.contract_prefix = contract_prefix
@@ -176,6 +186,7 @@ class TransformersBackend:
         self._vocab = 0
         self._grammars: OrderedDict[str, object] = OrderedDict()
         self._grammar_cache = grammar_cache
+        self._texts: list[str] | None = None
         self.last_stats: list[GenStats] = []
 
     # -- prompts and caches
@@ -204,7 +215,7 @@ class TransformersBackend:
         return hit
 
     def _forward(self, ids: list[int], cache):
-        out = self.model(self.torch.tensor([ids]), cache=cache, use_cache=True)
+        out = self.model(self.torch.tensor([ids]), cache=cache, use_cache=True, logits_to_keep=1)
         return out.logits[0, -1].float(), out.cache
 
     def _prefill(self, ids: list[int]):
@@ -226,6 +237,44 @@ class TransformersBackend:
         self._prefix_ids, self._prefix_cache = list(ids), copy.deepcopy(cache)
         return logits, cache, n
 
+    # -- constraints
+    def token_text(self, token: int) -> str:
+        """The text a token adds (decoded once per token id)."""
+        if self._texts is None:
+            self._texts = [self.tok.decode([t]) for t in range(len(self.tok))]
+        return self._texts[token] if token < len(self._texts) else ""
+
+    @staticmethod
+    def _unpack(constraint: str | PlanConstraint) -> tuple[str, StepFilter | None]:
+        if isinstance(constraint, PlanConstraint):
+            return constraint.grammar, StepFilter(constraint.next_steps) if constraint.next_steps else None
+        return constraint, None
+
+    def _jump_tokens(self, matcher, out: list[int]) -> list[int]:
+        """The forced continuation as the tokens the model itself would write: the canonical tokenization of
+        the text so far plus the forced string, minus its last token (which may merge with what follows, e.g.
+        a forced `)"` that the model writes as `)",`). Nothing is forced when the text would re-tokenize."""
+        jump = matcher.find_jump_forward_string()
+        if not jump:
+            return []
+        head = self.tok.decode(out[-8:]) if out else ""
+        ids = self.tok.encode(head + jump, add_special_tokens=False)
+        mine = self.tok.encode(head, add_special_tokens=False) if head else []
+        if ids[: len(mine)] != mine:
+            return []
+        return ids[len(mine):-1]
+
+    def _filter_logits(self, logits, mask_row, step_filter: StepFilter) -> None:
+        """State-aware mask: of the tokens the grammar allows, keep those the step filter admits (if any)."""
+        torch = self.torch
+        bits = ((mask_row.unsqueeze(-1) >> torch.arange(32, dtype=torch.int32)) & 1).flatten()[: logits.shape[-1]]
+        allowed = bits.nonzero().flatten().tolist()
+        keep = [t for t in allowed if step_filter.admits(self.token_text(t))]
+        if keep and len(keep) < len(allowed):
+            drop = torch.ones(logits.shape[-1], dtype=torch.bool)
+            drop[keep] = False
+            logits.masked_fill_(drop, float("-inf"))
+
     # -- decoding
     def _pick(self, logits, temperature: float) -> int:
         if temperature <= 0:
@@ -239,9 +288,10 @@ class TransformersBackend:
         torch = self.torch
         t0 = time.perf_counter()
         ids = self.encode(prompt)
-        matcher = bitmask = None
+        matcher = bitmask = step_filter = None
         if constraint is not None:
-            matcher = xgr.GrammarMatcher(self._compiled(constraint), terminate_without_stop_token=True)
+            grammar, step_filter = self._unpack(constraint)
+            matcher = xgr.GrammarMatcher(self._compiled(grammar), terminate_without_stop_token=True)
             bitmask = xgr.allocate_token_bitmask(1, self._vocab)
         out: list[int] = []
         forced = passes = 0
@@ -253,10 +303,13 @@ class TransformersBackend:
                 if matcher is not None:
                     if matcher.is_terminated():
                         break
-                    jump = matcher.find_jump_forward_string() if self.jump_forward else ""
-                    if jump:
-                        toks = self.tok.encode(jump, add_special_tokens=False)[: max_new_tokens - len(out)]
-                        matcher.accept_string(self.tok.decode(toks))
+                    toks = self._jump_tokens(matcher, out)[: max_new_tokens - len(out)] if self.jump_forward \
+                        else []
+                    if toks:
+                        for t in toks:
+                            matcher.accept_token(t)
+                            if step_filter is not None:
+                                step_filter.accept(self.token_text(t))
                         out += toks
                         forced += len(toks)
                         if matcher.is_terminated() or len(out) >= max_new_tokens:
@@ -266,12 +319,16 @@ class TransformersBackend:
                         continue
                     matcher.fill_next_token_bitmask(bitmask)
                     xgr.apply_token_bitmask_inplace(logits.unsqueeze(0), bitmask, vocab_size=self._vocab)
+                    if step_filter is not None:
+                        self._filter_logits(logits, bitmask[0], step_filter)
                 nxt = self._pick(logits, temperature)
                 if nxt in self.stop_ids:
                     break
                 out.append(nxt)
                 if matcher is not None:
                     matcher.accept_token(nxt)
+                    if step_filter is not None:
+                        step_filter.accept(self.token_text(nxt))
                     if matcher.is_terminated():
                         break
                 elif finished(self.tok.decode(out, skip_special_tokens=True), self.contract_prefix):
@@ -282,48 +339,85 @@ class TransformersBackend:
                                         t_prefill))
         return self.tok.decode(out, skip_special_tokens=True)
 
-    def _generate_batch(self, prompts: Sequence[Prompt], max_new_tokens: int, temperature: float) -> list[str]:
+    def _generate_batch(self, prompts: Sequence[Prompt], max_new_tokens: int, temperature: float,
+                        constraints: Sequence[str | PlanConstraint | None]) -> list[str]:
+        """Decode several prompts in one batched forward pass per token (left padding, one KV cache); each row
+        has its own grammar matcher and state-aware filter (or none). Forced tokens are picked by the mask."""
+        import xgrammar as xgr
+        from transformers import DynamicCache
+
         torch = self.torch
         t0 = time.perf_counter()
         encoded = [self.encode(p) for p in prompts]
-        width = max(len(e) for e in encoded)
+        n, width = len(encoded), max(len(e) for e in encoded)
         pad = self.tok.pad_token_id if self.tok.pad_token_id is not None else next(iter(self.stop_ids))
-        input_ids = torch.tensor([[pad] * (width - len(e)) + e for e in encoded])
+        ids = torch.tensor([[pad] * (width - len(e)) + e for e in encoded])
         mask = torch.tensor([[0] * (width - len(e)) + [1] * len(e) for e in encoded])
-        kwargs = {"do_sample": temperature > 0, "max_new_tokens": max_new_tokens, "pad_token_id": pad,
-                  "eos_token_id": sorted(self.stop_ids)}
-        if temperature > 0:
-            kwargs["temperature"] = temperature
+        rows = [self._unpack(c) if c is not None else (None, None) for c in constraints]
+        matchers = [xgr.GrammarMatcher(self._compiled(g), terminate_without_stop_token=True) if g else None
+                    for g, _ in rows]
+        bitmask = xgr.allocate_token_bitmask(n, self._vocab) if any(matchers) else None
+        out: list[list[int]] = [[] for _ in range(n)]
+        done = [False] * n
+        passes = 0
         with torch.no_grad():
-            gen = self.model.generate(input_ids=input_ids, attention_mask=mask,
-                                      stopping_criteria=self._criteria(width), **kwargs)
+            positions = (mask.cumsum(-1) - 1).clamp(min=0)
+            res = self.model(input_ids=ids, attention_mask=mask, position_ids=positions, cache=DynamicCache(),
+                             use_cache=True, logits_to_keep=1)
+            cache, logits, passes = res.cache, res.logits[:, -1].float(), 1
+            t_prefill = time.perf_counter() - t0
+            for _ in range(max_new_tokens):
+                if bitmask is not None:
+                    bitmask.fill_(-1)
+                    for i, m in enumerate(matchers):
+                        if m is not None and not done[i]:
+                            m.fill_next_token_bitmask(bitmask, i)
+                    xgr.apply_token_bitmask_inplace(logits, bitmask, vocab_size=self._vocab)
+                    for i, (_, flt) in enumerate(rows):
+                        if flt is not None and not done[i]:
+                            self._filter_logits(logits[i], bitmask[i], flt)
+                nxt = [self._pick(logits[i], temperature) for i in range(n)]
+                for i, t in enumerate(nxt):
+                    if done[i]:
+                        continue
+                    if t in self.stop_ids:
+                        done[i] = True
+                        continue
+                    out[i].append(t)
+                    m, flt = matchers[i], rows[i][1]
+                    if m is not None:
+                        m.accept_token(t)
+                        if flt is not None:
+                            flt.accept(self.token_text(t))
+                        done[i] = m.is_terminated()
+                    elif finished(self.tok.decode(out[i], skip_special_tokens=True), self.contract_prefix):
+                        done[i] = True
+                if all(done):
+                    break
+                mask = torch.cat([mask, torch.ones(n, 1, dtype=mask.dtype)], dim=1)
+                step = torch.tensor([[t if not d else pad] for t, d in zip(nxt, done, strict=True)])
+                res = self.model(input_ids=step, attention_mask=mask, position_ids=positions[:, -1:] + 1,
+                                 cache=cache, use_cache=True)
+                positions = positions[:, -1:] + 1
+                cache, logits = res.cache, res.logits[:, -1].float()
+                passes += 1
         texts = []
-        dt = (time.perf_counter() - t0) / len(prompts)
-        for row, e in zip(gen[:, width:], encoded, strict=False):
-            toks = [int(t) for t in row if int(t) not in self.stop_ids and int(t) != pad]
+        dt = time.perf_counter() - t0
+        for toks, e in zip(out, encoded, strict=True):
             text = self.tok.decode(toks, skip_special_tokens=True)
             cut = text.find(STOP_TEXT)
             texts.append(text[: cut + len(STOP_TEXT)] if cut >= 0 else text)
-            self.last_stats.append(GenStats(len(toks), 0, 0, len(e), 0, dt))
+            self.last_stats.append(GenStats(len(toks), 0, passes, len(e), 0, dt / n, t_prefill / n))
         return texts
 
-    def _criteria(self, width: int):
-        from transformers import StoppingCriteria, StoppingCriteriaList
-
-        backend = self
-
-        class Contract(StoppingCriteria):
-            def __call__(self, input_ids, scores, **kwargs):
-                rows = input_ids[:, width:].tolist()
-                return backend.torch.tensor([finished(backend.tok.decode(r, skip_special_tokens=True),
-                                                      backend.contract_prefix) for r in rows])
-
-        return StoppingCriteriaList([Contract()])
-
     def generate(self, prompts, max_new_tokens=256, *, temperature=0.0, constraint=None):
-        if len(prompts) > 1 and constraint is None:
-            return self._generate_batch(prompts, max_new_tokens, temperature)
-        return [self._generate_one(p, max_new_tokens, temperature, constraint) for p in prompts]
+        """`constraint`: None, a grammar, a PlanConstraint, or a list of those (one per prompt)."""
+        per_row = list(constraint) if isinstance(constraint, list) else [constraint] * len(prompts)
+        if len(per_row) != len(prompts):
+            raise ValueError("one constraint per prompt is needed when constraint is a list")
+        if len(prompts) > 1:
+            return self._generate_batch(prompts, max_new_tokens, temperature, per_row)
+        return [self._generate_one(p, max_new_tokens, temperature, c) for p, c in zip(prompts, per_row, strict=True)]
 
 
 def make_backend(spec: str | None = None, model: str | None = None, **kwargs) -> Backend:

@@ -16,6 +16,7 @@ from compiler.backends.decoding import plan_grammar
 from compiler.ir import Domain
 from graphthink.plan import Step, parse_completion
 from graphthink.planner.backends import Backend
+from graphthink.planner.constraint import PlanConstraint, StateAwareSteps
 from graphthink.planner.prompting import Example, PromptBuilder
 from graphthink.planner.verify import PlanError, Verification, verify_completion
 
@@ -67,12 +68,15 @@ class Planner:
     def __init__(self, domain: Domain, backend: Backend, strategy: str = "task_graph", constrained: bool = False,
                  verify: bool = True, max_iterations: int = 3, max_new_tokens: int = 192, temperature: float = 0.0,
                  think: str | None = None, max_steps: int | None = None,
-                 examples: Sequence[Example] | None = None, k: int = 3, retriever: str = "bm25"):
+                 examples: Sequence[Example] | None = None, k: int = 3, retriever: str = "bm25",
+                 state_aware: bool = False):
         if max_iterations < 1:
             raise ValueError("max_iterations must be at least 1")
         self.domain, self.backend = domain, backend
         self.prompts = PromptBuilder(domain, strategy, examples, k, retriever=retriever)
-        self.strategy, self.constrained, self.verify = strategy, constrained, verify
+        self.strategy, self.verify = strategy, verify
+        self.constrained = constrained or state_aware
+        self.state_aware = state_aware
         self.max_iterations, self.max_new_tokens, self.temperature = max_iterations, max_new_tokens, temperature
         self.think = think or ("max:200" if strategy == "cot" else "empty")
         self.max_steps = max_steps
@@ -80,29 +84,35 @@ class Planner:
     def grammar(self, env_objects: Mapping[str, Iterable[str]]) -> str:
         return plan_grammar(self.domain, env_objects, think=self.think, max_steps=self.max_steps)
 
+    def constraint(self, env_objects: Mapping[str, Iterable[str]], extra_state: Iterable[tuple[str, ...]] = ()
+                   ) -> PlanConstraint:
+        """The decoding constraint for one scene: graph-valid plans, and state-aware steps when asked."""
+        oracle = StateAwareSteps(self.domain, env_objects, extra_state) if self.state_aware else None
+        return PlanConstraint(self.grammar(env_objects), oracle)
+
     def plan(self, instruction: str, env_objects: Mapping[str, Iterable[str]],
              extra_state: Iterable[tuple[str, ...]] = ()) -> PlanResult:
         return self.plan_many([(instruction, env_objects)], extra_state=extra_state)[0]
 
     def plan_many(self, tasks: Sequence[tuple[str, Mapping[str, Iterable[str]]]], batch_size: int = 1,
                   extra_state: Iterable[tuple[str, ...]] = ()) -> list[PlanResult]:
-        """Plan several (instruction, env_objects) tasks; the loop runs in lock-step so that unconstrained
-        generations of up to `batch_size` tasks share one batched backend call."""
+        """Plan several (instruction, env_objects) tasks; the loop runs in lock-step so that the generations of
+        up to `batch_size` tasks share one batched backend call (each with its own constraint)."""
         extra = tuple(extra_state)
         envs = [{c: list(v) for c, v in env.items()} for _, env in tasks]
         bases = [self.prompts.build(instr, env) for (instr, _), env in zip(tasks, envs, strict=True)]
-        constraints = [self.grammar(env) if self.constrained else None for env in envs]
+        constraints = [self.constraint(env, extra) if self.constrained else None for env in envs]
         prompts = list(bases)
         attempts: list[list[Attempt]] = [[] for _ in tasks]
         spent = [0.0] * len(tasks)
         pending = list(range(len(tasks)))
         for _ in range(self.max_iterations if self.verify else 1):
-            groups = [[i] for i in pending] if self.constrained or batch_size <= 1 else \
-                [pending[j:j + batch_size] for j in range(0, len(pending), batch_size)]
-            for group in groups:
+            size = max(1, batch_size)
+            for group in (pending[j:j + size] for j in range(0, len(pending), size)):
                 t1 = time.perf_counter()
                 outputs = self.backend.generate([prompts[i] for i in group], self.max_new_tokens,
-                                                temperature=self.temperature, constraint=constraints[group[0]])
+                                                temperature=self.temperature,
+                                                constraint=[constraints[i] for i in group])
                 dt = (time.perf_counter() - t1) / len(group)
                 for i, output in zip(group, outputs, strict=True):
                     output = output if isinstance(output, str) else str(output)

@@ -115,13 +115,13 @@ class PromptBuilder:
     """Renders a strategy's prompt and the correction prompt for one domain."""
 
     def __init__(self, domain: Domain, strategy: str = "task_graph", examples: Sequence[Example] | None = None,
-                 k: int = 3, example_objects: bool = False, retriever: str = "bm25"):
+                 k: int = 3, example_objects: bool = False, retriever: str = "bm25", one_shot: bool = True):
         if strategy not in STRATEGIES:
             raise ValueError(f"unknown strategy {strategy!r}; choose from {', '.join(STRATEGIES)}")
         self.domain, self.strategy, self.k = domain, strategy, k
         self.template = prompt_template(domain, strategy)
         self.correction = correction_template(domain)
-        self.example_objects = example_objects
+        self.example_objects, self.one_shot = example_objects, one_shot
         self.examples = list(examples or [])
         if not self.examples and strategy in ("few_shot", "rag"):
             self.examples = [Example(e["instruction"], tuple(e["steps"]), e["objects"])
@@ -132,7 +132,7 @@ class PromptBuilder:
 
     def _examples(self, instruction: str) -> list[dict]:
         if self.strategy == "task_graph":
-            return default_context(self.domain, "task_graph")["examples"]
+            return default_context(self.domain, "task_graph")["examples"] if self.one_shot else []
         if self.strategy == "few_shot":
             chosen = self.examples[: self.k]
         elif self.strategy == "rag" and self.retriever is not None:

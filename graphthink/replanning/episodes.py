@@ -40,11 +40,13 @@ def search_plan(domain: Domain, episode: Episode, width: int = 1) -> tuple[Step,
     return tuple(res.plan or ())
 
 
-def llm_plan(domain: Domain, instruction: str, env_objects: dict, strategy: str, model: str | None,
-             constrained: bool) -> tuple[Step, ...]:
+def llm_plan(domain: Domain, instruction: str, env_objects: dict, strategy: str | None, model: str | None,
+             constrained: bool, state_aware: bool = False) -> tuple[Step, ...]:
+    from graphthink.models import default_strategy
     from graphthink.planner import Planner, make_backend
 
-    planner = Planner(domain, make_backend(model=model), strategy=strategy, constrained=constrained)
+    planner = Planner(domain, make_backend(model=model), strategy=strategy or default_strategy(model),
+                      constrained=constrained, state_aware=state_aware)
     return tuple(planner.plan(instruction, env_objects).plan)
 
 
@@ -55,7 +57,8 @@ def episode_for(domain: Domain, args: argparse.Namespace) -> Episode:
             raise ValueError("--instruction has no goal to search for: use --planner llm (the default)")
         world = AlfredWorld.from_floor_plan(args.floor_plan, args.seed)
         env = world.env_objects(domain)
-        plan = llm_plan(domain, args.instruction, env, args.strategy, args.model, args.constrained)
+        plan = llm_plan(domain, args.instruction, env, args.strategy, args.model, args.constrained,
+                        getattr(args, "state_aware", False))
         return Episode("instruction", args.instruction, args.floor_plan, args.seed, "", {}, plan,
                        parse_noise(args.noise, args.seed), "free")
     if args.dataset:
@@ -77,7 +80,7 @@ def episode_for(domain: Domain, args: argparse.Namespace) -> Episode:
     elif args.planner == "llm":
         env = AlfredWorld.from_floor_plan(episode.floor_plan, episode.seed).env_objects(domain)
         episode = replace(episode, plan=llm_plan(domain, episode.instruction, env, args.strategy, args.model,
-                                                 args.constrained))
+                                                 args.constrained, getattr(args, "state_aware", False)))
     return episode
 
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
@@ -36,11 +36,14 @@ class TrainConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
+    stage: Literal["sft", "grpo"] = "grpo"
     model: str | None = None  # None: the bundled SmolLM2-135M-Instruct; else a local HF directory
+    # start from this LoRA adapter (an SFT run's adapter/ dir), training it further (GRPO after SFT; warm SFT)
+    init_adapter: str | None = None
     dtype: str = "float32"
     lora: LoraSettings | None = Field(default_factory=LoraSettings)
     ablation: str | None = None  # a row of tab:ablation_grpo (graphthink.rewards.ABLATIONS)
-    prompt: str | None = None  # prompt strategy; None: task_graph, or zero_shot for the no_graph_prompt row
+    prompt: str | None = None  # strategy; None: compact (SFT), task_graph or zero_shot (GRPO, by ablation row)
     one_shot: bool = True  # include the domain's one-shot example in the task-graph prompt
     # Answer text prefilled after the chat template's assistant header (e.g. "<think>"): small models rarely
     # start the contract by themselves, so without it every sampled completion scores 0 and GRPO sees no signal.
@@ -51,7 +54,9 @@ class TrainConfig(BaseModel):
     max_rows: int | None = None  # use the first N dataset rows (after shuffling with `seed`)
     seed: int = 0
     torch_threads: int | None = 1
+    stop_after: int | None = None  # end after this step, keeping the learning-rate schedule of max_steps
     grpo: dict[str, Any] = Field(default_factory=dict)
+    sft: dict[str, Any] = Field(default_factory=dict)  # passed verbatim to trl.SFTConfig
 
 
 def _read(path: Path) -> Any:

@@ -11,9 +11,9 @@ import random
 from pathlib import Path
 from typing import Any
 
-from compiler.backends import prompt as prompts
 from compiler.ir import Domain
 from graphthink.plan import _step_from
+from graphthink.planner.prompting import PromptBuilder
 
 REQUIRED = ("instruction", "env_objects", "gt_plan")
 REWARD_COLUMNS = ("env_objects", "gt_plan", "critical", "task_type")
@@ -46,25 +46,17 @@ def load_rows(path: str | Path) -> list[dict[str, Any]]:
     return rows
 
 
-_TEMPLATES: dict[tuple[int, str], tuple[Domain, str, dict]] = {}
-
-
-def _template(domain: Domain, strategy: str) -> tuple[str, dict]:
-    """(template text, default context) per domain and strategy, built once."""
-    hit = _TEMPLATES.get((id(domain), strategy))
-    if hit is None or hit[0] is not domain:
-        hit = (domain, prompts.prompt_template(domain, strategy), prompts.default_context(domain, strategy))
-        _TEMPLATES[(id(domain), strategy)] = hit
-    return hit[1], hit[2]
+_BUILDERS: dict[tuple[int, str, bool], tuple[Domain, PromptBuilder]] = {}
 
 
 def prompt_text(domain: Domain, row: dict[str, Any], strategy: str = "task_graph", one_shot: bool = True) -> str:
-    """The planner prompt of a row (the prompt backend's template, objects restricted to the plan classes)."""
-    env = row["env_objects"]
-    objects = {c: list(env.get(c) or ()) for c in prompts.plan_classes(domain)}
-    template, context = _template(domain, strategy)
-    return prompts.render(template, objects=objects, instruction=row["instruction"],
-                          **(context if one_shot else {**context, "examples": []}))
+    """The planner prompt of a row: the planner's own PromptBuilder (one code path for training and inference)."""
+    key = (id(domain), strategy, one_shot)
+    hit = _BUILDERS.get(key)
+    if hit is None or hit[0] is not domain:
+        hit = (domain, PromptBuilder(domain, strategy, one_shot=one_shot))
+        _BUILDERS[key] = hit
+    return hit[1].build(row["instruction"], row["env_objects"])
 
 
 def _step_texts(items: list[Any]) -> list[str]:

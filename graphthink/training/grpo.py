@@ -24,7 +24,7 @@ from compiler.ir import Domain
 from graphthink.rewards import ablation_settings, reward_functions
 from graphthink.training.config import TrainConfig
 from graphthink.training.data import grpo_dataset, load_rows
-from graphthink.training.metrics import MetricsLog, StopFile, plot_rewards
+from graphthink.training.metrics import MetricsLog, StopAt, StopFile, plot_rewards
 
 # Our defaults for keys the config leaves out (TRL's own defaults apply to everything else).
 GRPO_DEFAULTS: dict[str, Any] = {
@@ -78,9 +78,10 @@ def _write_model(model, tokenizer, target: Path) -> None:
         raise
 
 
-def train(domain: Domain, dataset: str | Path, config: TrainConfig, output: str | Path,
-          resume: bool = False) -> TrainResult:
-    """Run GRPO on `dataset` (JSONL rows) and write checkpoints, metrics, the reward plot and the final model."""
+def train(domain: Domain, dataset: str | Path | list[dict[str, Any]], config: TrainConfig, output: str | Path,
+          resume: bool = False, dataset_label: str = "") -> TrainResult:
+    """Run GRPO on `dataset` (a JSONL path or its rows) and write checkpoints, metrics, the reward plot and the
+    final model; with `config.init_adapter` the SFT adapter is trained further and saved as adapter/."""
     import torch
     from transformers import AutoModelForCausalLM, AutoTokenizer
     from trl import GRPOConfig, GRPOTrainer
@@ -102,7 +103,8 @@ def train(domain: Domain, dataset: str | Path, config: TrainConfig, output: str 
     tokenizer = AutoTokenizer.from_pretrained(model_dir)
     if tokenizer.pad_token is None:
         tokenizer.pad_token = tokenizer.eos_token
-    rows = load_rows(dataset)
+    rows = dataset if isinstance(dataset, list) else load_rows(dataset)
+    dataset_label = dataset_label or str(dataset)
     train_ds = grpo_dataset(domain, rows, strategy, config.one_shot, config.max_rows, config.seed, tokenizer,
                             config.assistant_prefix)
     funcs = reward_functions(domain, config.ablation, completion_prefix=config.assistant_prefix,
@@ -110,7 +112,11 @@ def train(domain: Domain, dataset: str | Path, config: TrainConfig, output: str 
     model = AutoModelForCausalLM.from_pretrained(model_dir, dtype=_dtype(config.dtype))
 
     peft_config = None
-    if config.lora is not None:
+    if config.init_adapter is not None:
+        from peft import PeftModel
+
+        model = PeftModel.from_pretrained(model, config.init_adapter, is_trainable=True)
+    elif config.lora is not None:
         from peft import LoraConfig
 
         peft_config = LoraConfig(r=config.lora.r, lora_alpha=config.lora.alpha, lora_dropout=config.lora.dropout,
@@ -121,11 +127,11 @@ def train(domain: Domain, dataset: str | Path, config: TrainConfig, output: str 
     args = GRPOConfig(**grpo_args)
     metrics_path = out / "metrics.jsonl"
     (out / "train_config.json").write_text(json.dumps({
-        **config.model_dump(), "domain": domain.name, "dataset": str(dataset), "rows": len(train_ds),
+        **config.model_dump(), "domain": domain.name, "dataset": dataset_label, "rows": len(train_ds),
         "model": str(model_dir), "prompt": strategy, "ablation": settings["label"], "rewards": list(funcs),
     }, indent=2, default=str), encoding="utf-8")
 
-    callbacks = [MetricsLog(metrics_path), StopFile(out / "STOP")]
+    callbacks = [MetricsLog(metrics_path), StopFile(out / "STOP"), StopAt(config.stop_after)]
     trainer = GRPOTrainer(model=model, reward_funcs=list(funcs.values()), args=args, train_dataset=train_ds,
                           processing_class=tokenizer, peft_config=peft_config, callbacks=callbacks)
     (out / "STOP").unlink(missing_ok=True)
@@ -134,12 +140,20 @@ def train(domain: Domain, dataset: str | Path, config: TrainConfig, output: str 
 
     plot = None
     if trainer.accelerator.is_main_process:
+        final = trainer.accelerator.unwrap_model(trainer.model)
+        if config.init_adapter is not None:
+            from graphthink.training.sft import save_adapter
+
+            save_adapter(final, tokenizer, out / "adapter", {
+                **config.model_dump(), "stage": "grpo", "domain": domain.name, "dataset": dataset_label,
+                "rows": len(train_ds), "prompt": strategy, "steps": trainer.state.global_step,
+                "base": "smollm2-135m-instruct" if config.model is None else str(config.model)})
         if peft_config is not None:
             trainer.save_model(str(ckpt_dir / "final-adapter"))
         _write_model(trainer.accelerator.unwrap_model(trainer.model), tokenizer, out / "model")
         if metrics_path.is_file():
             plot = plot_rewards(metrics_path, out / "reward_curve.png",
-                                title=f"GRPO on {Path(dataset).name} ({settings['label']})")
+                                title=f"GRPO on {Path(dataset_label).name} ({settings['label']})")
     return TrainResult(str(out), str(out / "model"), str(metrics_path), plot, trainer.state.global_step)
 
 

@@ -42,6 +42,20 @@ class StopFile(TrainerCallback):
         return control
 
 
+class StopAt(TrainerCallback):
+    """Ends training after step `step` (the schedule stays that of max_steps): reproduces a run that was
+    stopped early with the STOP file."""
+
+    def __init__(self, step: int | None):
+        self.step = step
+
+    def on_step_end(self, args, state, control, **kwargs):
+        if self.step is not None and state.global_step >= self.step:
+            control.should_training_stop = True
+            control.should_save = True
+        return control
+
+
 def read_metrics(path: str | Path) -> list[dict[str, Any]]:
     """The training rows of a metrics log (those with a reward), last entry per step (a resume re-logs)."""
     by_step: dict[int, dict[str, Any]] = {}
@@ -51,6 +65,35 @@ def read_metrics(path: str | Path) -> list[dict[str, Any]]:
             if "reward" in row:
                 by_step[row["step"]] = row
     return [by_step[s] for s in sorted(by_step)]
+
+
+def plot_loss(metrics_path: str | Path, png_path: str | Path, title: str = "SFT loss") -> str | None:
+    """Plot the training loss against the step (SFT runs); None when no loss was logged."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = [json.loads(x) for x in Path(metrics_path).read_text(encoding="utf-8").splitlines() if x.strip()]
+    rows = [r for r in rows if "loss" in r and "step" in r]
+    if not rows:
+        return None
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot([r["step"] for r in rows], [r["loss"] for r in rows], color="k", lw=1.5)
+    ax.set(xlabel="step", ylabel="loss (completion tokens)", title=title, yscale="log")
+    fig.tight_layout()
+    png = Path(png_path)
+    png.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=png.parent, prefix=f".{png.stem}.", suffix=".png")
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=110)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, png)
+    finally:
+        plt.close(fig)
+        Path(tmp).unlink(missing_ok=True)
+    return str(png)
 
 
 def _smooth(values: list[float], k: int) -> list[float]:

@@ -1,0 +1,24 @@
+# CI smoke of the planner's training recipe on CPU: GRPO from the shipped adapter (models/graphthink-alfred-135m),
+# compact prompt, one step of 4 sampled plans; the trained model writes whole plans, so the rewards vary.
+stage: grpo
+model: null
+init_adapter: models/graphthink-alfred-135m
+prompt: compact
+assistant_prefix: ""
+max_rows: 4
+seed: 0
+torch_threads: 1
+grpo:
+  max_steps: 1
+  per_device_train_batch_size: 4
+  num_generations: 4
+  max_completion_length: 96
+  learning_rate: 1.0e-5
+  temperature: 1.0
+  beta: 0.0
+  bf16: false
+  gradient_checkpointing: false
+  use_cpu: true
+  save_steps: 1
+  save_total_limit: 1
+  dataloader_num_workers: 0

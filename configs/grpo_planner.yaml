@@ -1,0 +1,28 @@
+# GRPO stage of the shipped planner (models/graphthink-alfred-135m): continues the SFT adapter (init_adapter)
+# with the task-graph rewards R_fmt + R_node + R_edge + R_inst, compact prompt, on this 2-core CPU.
+# Rebuild everything: scripts/train_planner.sh (docs/training.md).
+stage: grpo
+model: null
+dtype: float32
+init_adapter: runs/planner-sft/adapter   # scripts/train_planner.sh passes --init-adapter
+ablation: null
+prompt: compact
+assistant_prefix: ""   # the fine-tuned model writes the contract itself
+seed: 0
+torch_threads: 2
+grpo:
+  max_steps: 20
+  per_device_train_batch_size: 8
+  gradient_accumulation_steps: 1
+  num_generations: 8           # one prompt, 8 sampled plans per step: the group whose advantages GRPO uses
+  max_completion_length: 160   # a 12-subtask plan is ~120 tokens
+  learning_rate: 2.0e-5
+  lr_scheduler_type: constant
+  temperature: 1.0
+  beta: 0.0
+  bf16: false
+  gradient_checkpointing: false
+  use_cpu: true
+  save_steps: 10
+  save_total_limit: 1
+  dataloader_num_workers: 0

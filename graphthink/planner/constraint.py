@@ -1,0 +1,139 @@
+"""What constrained decoding may write: the plan grammar (graph-valid plans) and, optionally, a state-aware
+step oracle that admits only subtasks whose preconditions hold after the steps written so far.
+
+`PlanConstraint.grammar` is the EBNF of the graph-valid plans (any backend that takes a grammar can use it);
+`next_steps(prefix)` returns the step texts that may come next (state-aware decoding, local backends only).
+`StepFilter` follows one row's generated text character by character and says whether a token keeps the step
+being written inside that set, so the token mask costs a few string operations per candidate token.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
+from itertools import product
+
+from compiler.ir import Domain
+from graphthink.plan import Step
+from graphthink.semantics import Atom, State, apply, bind, initial_state, unmet
+
+NextSteps = Callable[[tuple[str, ...]], frozenset[str]]
+PLAN_OPEN = '{"high_level": ['
+
+
+@dataclass(frozen=True)
+class PlanConstraint:
+    grammar: str
+    next_steps: NextSteps | None = field(default=None, compare=False)
+
+    @property
+    def state_aware(self) -> bool:
+        return self.next_steps is not None
+
+
+def _texts(name: str, params, values: tuple[str, ...]) -> list[str]:
+    """The step's texts: all arguments, and without each trailing argument that equals its default."""
+    out = [f"{name}({', '.join(values)})"]
+    n = len(values)
+    while n and params[n - 1].default is not None and params[n - 1].default == values[n - 1]:
+        n -= 1
+        out.append(f"{name}({', '.join(values[:n])})")
+    return out
+
+
+class StateAwareSteps:
+    """next_steps for state-aware decoding: successors in the task graph whose objects are in the scene and
+    whose preconditions hold in the type-level state after the prefix (states are cached per prefix)."""
+
+    def __init__(self, domain: Domain, env_objects: Mapping[str, Iterable[str]], extra_state: Iterable[Atom] = ()):
+        self.domain = domain
+        env = {c: sorted(set(v)) for c, v in env_objects.items()}
+        self.pools = {s.name: [sorted({o for c in p.classes for o in env.get(c, ())}) for p in s.params]
+                      for s in domain.subtasks}
+        self._states: dict[tuple[str, ...], State | None] = {(): initial_state(domain, env, extra_state)}
+        self._next: dict[tuple[str, ...], frozenset[str]] = {}
+
+    def state(self, prefix: tuple[str, ...]) -> State | None:
+        """The state after `prefix` (None when a step of it does not bind or apply)."""
+        if prefix in self._states:
+            return self._states[prefix]
+        before = self.state(prefix[:-1])
+        step = Step.parse(prefix[-1])
+        b = bind(self.domain, step) if step is not None else "unparsable"
+        after = None if before is None or isinstance(b, str) or unmet(before, b.subtask.pre, b.values) \
+            else apply(before, b)
+        self._states[prefix] = after
+        return after
+
+    def __call__(self, prefix: tuple[str, ...]) -> frozenset[str]:
+        hit = self._next.get(prefix)
+        if hit is not None:
+            return hit
+        state = self.state(prefix)
+        out: set[str] = set()
+        if state is not None:
+            last = Step.parse(prefix[-1]) if prefix else None
+            names = self.domain.start_subtasks if last is None else self.domain.successors.get(last.action, ())
+            for name in names:
+                sub = self.domain.subtask_by_name[name]
+                for values in product(*self.pools[name]):
+                    binding = dict(zip((p.name for p in sub.params), values, strict=True))
+                    if not unmet(state, sub.pre, binding):
+                        out.update(_texts(name, sub.params, values))
+        self._next[prefix] = frozenset(out)
+        return self._next[prefix]
+
+
+class StepFilter:
+    """Tracks one row's answer text and admits a token only when every step it writes or completes is allowed.
+
+    Outside the plan list and between steps the grammar alone decides; inside a step's quotes the text so far
+    must be a prefix of an allowed step, and a closing quote must close an allowed step."""
+
+    def __init__(self, next_steps: NextSteps):
+        self.next_steps = next_steps
+        self.steps: tuple[str, ...] = ()
+        self.text = ""  # everything generated so far
+        self.current: str | None = None  # the step being written (inside quotes), None outside
+        self._allowed = next_steps(())
+        self._prefixes = self._prefix_set(self._allowed)
+
+    @staticmethod
+    def _prefix_set(allowed: frozenset[str]) -> frozenset[str]:
+        return frozenset(s[:i] for s in allowed for i in range(len(s) + 1))
+
+    def _in_list(self, text: str) -> bool:
+        return PLAN_OPEN in text
+
+    def admits(self, piece: str) -> bool:
+        """Would appending `piece` keep the plan inside the allowed steps? (Does not change the filter.)"""
+        text, current = self.text, self.current
+        for ch in piece:
+            text += ch
+            if current is None:
+                if ch == '"' and self._in_list(text) and text.rstrip('"').rstrip().endswith(("[", ",")):
+                    if not self._allowed:
+                        return False
+                    current = ""
+                continue
+            if ch == '"':
+                return current in self._allowed
+            current += ch
+            if current not in self._prefixes:
+                return False
+        return True
+
+    def accept(self, piece: str) -> None:
+        for ch in piece:
+            self.text += ch
+            if self.current is None:
+                if ch == '"' and self._in_list(self.text) and self.text.rstrip('"').rstrip().endswith(("[", ",")):
+                    self.current = ""
+                continue
+            if ch == '"':
+                self.steps = (*self.steps, self.current)
+                self.current = None
+                self._allowed = self.next_steps(self.steps)
+                self._prefixes = self._prefix_set(self._allowed)
+            else:
+                self.current += ch

@@ -1,0 +1,140 @@
+"""`graphthink train --stage sft`: supervised fine-tuning of the planner on GT plans with TRL's SFTTrainer.
+
+Each row becomes a prompt-completion pair: the user turn is the planner's own prompt (PromptBuilder, the strategy
+of the config: the same code path as inference), the assistant turn the answer contract of `format_answer`. The
+loss is on the completion only. LoRA (peft) by default; bf16 autocast where the CPU supports it.
+
+Output directory: adapter/ (the LoRA adapter + tokenizer, what `--model` and models/ load), checkpoints/,
+metrics.jsonl, loss_curve.png, train_config.json.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import random
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from compiler.ir import Domain
+from graphthink.plan import Step, format_answer
+from graphthink.planner.prompting import PromptBuilder
+from graphthink.training.config import TrainConfig
+from graphthink.training.grpo import TrainResult, _latest_checkpoint
+from graphthink.training.metrics import MetricsLog, StopAt, StopFile, plot_loss
+
+SFT_DEFAULTS: dict[str, Any] = {
+    "logging_steps": 5,
+    "save_strategy": "steps",
+    "save_steps": 50,
+    "save_total_limit": 1,
+    "report_to": "none",
+    "completion_only_loss": True,
+    "max_length": 512,
+    "dataloader_num_workers": 0,
+}
+
+
+def sft_records(domain: Domain, rows: list[dict[str, Any]], strategy: str, seed: int = 0,
+                max_rows: int | None = None) -> list[dict[str, Any]]:
+    """Conversational prompt-completion records (shuffled with `seed`, the first `max_rows` kept)."""
+    rows = list(rows)
+    random.Random(seed).shuffle(rows)
+    if max_rows is not None:
+        rows = rows[:max_rows]
+    builder = PromptBuilder(domain, strategy)
+    out = []
+    for row in rows:
+        steps = [Step.parse(s) if isinstance(s, str) else None for s in row["gt_plan"]]
+        if any(s is None for s in steps):
+            raise ValueError(f"row {row.get('id', '?')}: gt_plan steps must be texts like 'Action(Arg, ...)'")
+        prompt = builder.build(row["instruction"], row["env_objects"])
+        out.append({"prompt": [{"role": "user", "content": prompt}],
+                    "completion": [{"role": "assistant", "content": format_answer(steps)}]})
+    return out
+
+
+def bf16_supported() -> bool:
+    """bf16 autocast pays on CPUs with AMX/AVX512-BF16 (2-3x here); elsewhere it is slower than float32."""
+    try:
+        flags = Path("/proc/cpuinfo").read_text(encoding="utf-8")
+    except OSError:
+        return False
+    return "amx_bf16" in flags or "avx512_bf16" in flags
+
+
+def save_adapter(model, tokenizer, target: Path, card: dict[str, Any]) -> None:
+    """Write the LoRA adapter, tokenizer and training facts to `target` atomically (temp dir, then rename)."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
+    try:
+        model.save_pretrained(tmp)
+        tokenizer.save_pretrained(tmp)
+        (tmp / "graphthink.json").write_text(json.dumps(card, indent=2, default=str), encoding="utf-8")
+        os.chmod(tmp, 0o755)
+        for f in tmp.iterdir():
+            os.chmod(f, 0o644)
+        if target.exists():
+            shutil.rmtree(target)
+        tmp.rename(target)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def train_sft(domain: Domain, rows: list[dict[str, Any]], config: TrainConfig, output: str | Path,
+              resume: bool = False, dataset_label: str = "") -> TrainResult:
+    """Fine-tune on `rows` and write the adapter, metrics and loss plot under `output`."""
+    import torch
+    from datasets import Dataset
+    from peft import LoraConfig
+    from transformers import AutoModelForCausalLM, AutoTokenizer
+    from trl import SFTConfig, SFTTrainer
+
+    from graphthink.models import resolve_model_dir
+
+    if config.torch_threads is not None:
+        torch.set_num_threads(config.torch_threads)
+    os.environ.setdefault("HF_HUB_OFFLINE", "1")
+    out = Path(output)
+    if out.exists() and any(out.iterdir()) and not resume:
+        raise FileExistsError(f"{out} is not empty: pass --resume to continue, or choose another --output")
+    out.mkdir(parents=True, exist_ok=True)
+    strategy = config.prompt or "compact"
+    model_dir = resolve_model_dir(config.model)
+    tokenizer = AutoTokenizer.from_pretrained(model_dir)
+    if tokenizer.pad_token is None:
+        tokenizer.pad_token = tokenizer.eos_token
+    records = sft_records(domain, rows, strategy, config.seed, config.max_rows)
+    model = AutoModelForCausalLM.from_pretrained(model_dir, dtype=torch.float32)
+    peft_config = None
+    if config.init_adapter is not None:  # warm start: train an earlier adapter further
+        from peft import PeftModel
+
+        model = PeftModel.from_pretrained(model, config.init_adapter, is_trainable=True)
+    elif config.lora is not None:
+        peft_config = LoraConfig(r=config.lora.r, lora_alpha=config.lora.alpha, lora_dropout=config.lora.dropout,
+                                 target_modules=config.lora.target_modules, task_type="CAUSAL_LM",
+                                 layers_to_transform=config.lora.layers)
+    settings = {**SFT_DEFAULTS, "bf16": bf16_supported(), "use_cpu": not torch.cuda.is_available(),
+                **config.sft, "output_dir": str(out / "checkpoints"), "seed": config.seed}
+    args = SFTConfig(**settings)
+    facts = {**config.model_dump(), "stage": "sft", "domain": domain.name, "dataset": dataset_label,
+             "rows": len(records), "base_model": str(model_dir), "prompt": strategy, "sft": settings}
+    (out / "train_config.json").write_text(json.dumps(facts, indent=2, default=str), encoding="utf-8")
+    metrics_path = out / "metrics.jsonl"
+    trainer = SFTTrainer(model=model, args=args, train_dataset=Dataset.from_list(records),
+                         processing_class=tokenizer, peft_config=peft_config,
+                         callbacks=[MetricsLog(metrics_path), StopFile(out / "STOP"), StopAt(config.stop_after)])
+    (out / "STOP").unlink(missing_ok=True)
+    checkpoint = _latest_checkpoint(out / "checkpoints") if resume else None
+    trainer.train(resume_from_checkpoint=checkpoint)
+    final = trainer.accelerator.unwrap_model(trainer.model)
+    card = {**facts, "steps": trainer.state.global_step, "base": "smollm2-135m-instruct" if config.model is None
+            else str(config.model)}
+    save_adapter(final, tokenizer, out / "adapter", card)
+    plot = plot_loss(metrics_path, out / "loss_curve.png", title=f"SFT on {dataset_label or 'rows'} ({strategy})") \
+        if metrics_path.is_file() else None
+    return TrainResult(str(out), str(out / "adapter"), str(metrics_path), plot, trainer.state.global_step)
