@@ -1,12 +1,13 @@
-"""Constrained vs unconstrained decoding speed with the bundled model, side by side in one run.
+"""Decoding speed of the planner, side by side in one run: unconstrained vs graph-constrained (with and without
+jump-forward) vs state-aware, one plan at a time (latency) and batched (evaluation throughput).
 
-For each long-horizon task (GT plan of 7-12 subtasks) and the task-graph prompt, three generations alternate:
-unconstrained (exactly as many new tokens as the GT answer has: no early stop), constrained with jump-forward
-over forced text, and constrained without jump-forward (the cost of the grammar masks alone). Constrained plans
-are forced to the GT plan's length (grammar min_steps = max_steps = len(GT)), so the latency is that of a
-7-12-subtask plan.
+For each long-horizon task with a GT plan of 7-12 subtasks the modes alternate on the same prompt (the planner's
+own prompt for the model: compact for the shipped planner). The model writes its own plan in every mode; the
+table gives new tokens, forward passes, decode tokens/s, seconds per plan and the mask cost per generated token
+(constrained seconds minus unconstrained seconds, over the tokens, on tasks where both wrote the same plan).
+Batched: all tasks in one `plan_many` call per mode, seconds per plan.
 
-    python bench/decode.py --dataset FILE.jsonl --n 5 [--out bench/results/decode.json]
+    python bench/decode.py --dataset data/generated/long_horizon.jsonl --n 12 [--model planner] [--out FILE.json]
 """
 
 from __future__ import annotations
@@ -21,67 +22,83 @@ from pathlib import Path
 
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 
+MODES = {"unconstrained": dict(constrained=False), "graph + jump-forward": dict(constrained=True, jump=True),
+         "graph, no jump": dict(constrained=True, jump=False), "state-aware + jump": dict(state_aware=True, jump=True)}
+
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--dataset", required=True, help="long-horizon JSONL (rows with instruction, env_objects, gt_plan)")
-    ap.add_argument("--n", type=int, default=5)
+    ap.add_argument("--dataset", required=True, help="JSONL rows with instruction, env_objects, gt_plan")
+    ap.add_argument("--n", type=int, default=12)
+    ap.add_argument("--model", default=None, help="planner (default), base or a directory")
+    ap.add_argument("--dtype", default="auto")
+    ap.add_argument("--batch", type=int, default=12, help="batch size of the batched runs")
     ap.add_argument("--out", default=None)
     args = ap.parse_args(argv)
 
     from tqdm import tqdm
 
-    from compiler.backends.decoding import plan_grammar
     from graphthink.domain import REPO_ROOT, load_domain
-    from graphthink.plan import Step, format_answer
+    from graphthink.models import default_strategy
+    from graphthink.planner import Planner
     from graphthink.planner.backends import TransformersBackend
-    from graphthink.planner.prompting import PromptBuilder
 
     rows = [json.loads(x) for x in Path(args.dataset).read_text().splitlines() if x.strip()]
     rows = [r for r in rows if 7 <= len(r["gt_plan"]) <= 12][: args.n]
     if not rows:
         print(f"{args.dataset}: no rows with 7-12-subtask GT plans", file=sys.stderr)
         return 1
-    backend = TransformersBackend(contract_prefix=None)  # unconstrained runs its whole budget: no early stop
-    modes = {"unconstrained": (None, True), "constrained+jump": ("g", True), "constrained, no jump": ("g", False)}
-    stats: dict[str, list] = {m: [] for m in modes}
-    compile_s: list[float] = []
-    for row in tqdm(rows, desc="tasks", file=sys.stderr):
-        domain = load_domain(REPO_ROOT / row.get("domain", "domains/alfred.gt"))
-        prompt = PromptBuilder(domain, "task_graph").build(row["instruction"], row["env_objects"])
-        k = len(row["gt_plan"])
-        grammar = plan_grammar(domain, row["env_objects"], think="empty", min_steps=k, max_steps=k)
-        budget = len(backend.tok.encode(format_answer([Step.parse(s) for s in row["gt_plan"]])))
-        t0 = time.perf_counter()
-        backend._compiled(grammar)  # compile outside the timed generations (reported separately)
-        compile_s.append(time.perf_counter() - t0)
-        backend.generate([prompt], 4)  # warm the prefix cache so every mode starts from the same cached prompt
-        for mode, (g, jump) in modes.items():
-            backend.jump_forward = jump
-            backend.generate([prompt], budget if g is None else 4 * budget, constraint=grammar if g else None)
+    domain = load_domain(REPO_ROOT / rows[0].get("domain", "domains/alfred.gt"))
+    backend = TransformersBackend(args.model, dtype=args.dtype)
+    strategy = default_strategy(args.model)
+    planners = {m: Planner(domain, backend, strategy=strategy, constrained=o.get("constrained", False),
+                           state_aware=o.get("state_aware", False), verify=False, max_new_tokens=200)
+                for m, o in MODES.items()}
+    tasks = [(r["instruction"], r["env_objects"]) for r in rows]
+    planners["unconstrained"].plan(*tasks[0])  # warm-up: weights, token texts, one grammar
+    planners["state-aware + jump"].plan(*tasks[0])
+    stats: dict[str, list] = {m: [] for m in MODES}
+    plans: dict[str, list] = {m: [] for m in MODES}
+    for task in tqdm(tasks, desc="tasks", file=sys.stderr):
+        for mode, planner in planners.items():
+            backend.jump_forward = MODES[mode].get("jump", True)
+            res = planner.plan(*task)
             stats[mode].append(backend.last_stats[-1])
-    base = statistics.median(s.decode_tokens_per_second for s in stats["unconstrained"])
-    lines = [f"tasks: {len(rows)} (GT plans of {min(len(r['gt_plan']) for r in rows)}-"
-             f"{max(len(r['gt_plan']) for r in rows)} subtasks), torch threads: 1, "
-             f"grammar compile (xgrammar, median): {1000 * statistics.median(compile_s):.0f} ms",
-             "", "| mode | new tokens (median) | forced | forward passes | decode tokens/s | ratio | s/plan (median) |",
-             "|---|---|---|---|---|---|---|"]
+            plans[mode].append([s.text() for s in res.plan])
+    backend.jump_forward = True
+    batched = {}
+    for mode, planner in planners.items():
+        t0 = time.perf_counter()
+        planner.plan_many(tasks, batch_size=args.batch)
+        batched[mode] = (time.perf_counter() - t0) / len(tasks)
+
+    base = stats["unconstrained"]
+    lines = [f"tasks: {len(rows)} long-horizon rows (GT plans of {min(len(r['gt_plan']) for r in rows)}-"
+             f"{max(len(r['gt_plan']) for r in rows)} subtasks), model {args.model or 'planner'} ({strategy} "
+             f"prompt), dtype {args.dtype}, torch threads 1; batched: {args.batch} tasks per call", "",
+             "| mode | new tokens (median) | forced | forward passes | decode tokens/s | s/plan (median) | "
+             "s/plan (p90) | mask ms/token | same plan as unconstrained | batched s/plan |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     summary = {}
     for mode, ss in stats.items():
-        tps = statistics.median(s.decode_tokens_per_second for s in ss)
-        sec = statistics.median(s.seconds for s in ss)
-        summary[mode] = {"tokens": statistics.median(s.new_tokens for s in ss), "tokens_per_s": tps,
-                         "ratio": tps / base, "seconds_per_plan": sec,
+        secs = sorted(s.seconds for s in ss)
+        same = [i for i in range(len(ss)) if plans[mode][i] == plans["unconstrained"][i]]
+        costs = [(ss[i].seconds - base[i].seconds) / max(ss[i].new_tokens, 1) for i in same]
+        mask_ms = 1000 * statistics.median(costs) if costs and mode != "unconstrained" else 0.0
+        summary[mode] = {"tokens": statistics.median(s.new_tokens for s in ss),
                          "forced": statistics.median(s.forced_tokens for s in ss),
-                         "passes": statistics.median(s.forward_passes for s in ss)}
+                         "passes": statistics.median(s.forward_passes for s in ss),
+                         "tokens_per_s": statistics.median(s.decode_tokens_per_second for s in ss),
+                         "seconds_per_plan": statistics.median(secs), "p90": secs[int(0.9 * (len(secs) - 1))],
+                         "mask_ms_per_token": mask_ms, "same_plan": len(same), "batched_seconds_per_plan":
+                             batched[mode]}
         m = summary[mode]
-        lines.append(f"| {mode} | {m['tokens']:.0f} | {m['forced']:.0f} | {m['passes']:.0f} | {tps:.1f} | "
-                     f"{m['ratio']:.2f}x | {sec:.2f} |")
+        lines.append(f"| {mode} | {m['tokens']:.0f} | {m['forced']:.0f} | {m['passes']:.0f} | "
+                     f"{m['tokens_per_s']:.1f} | {m['seconds_per_plan']:.2f} | {m['p90']:.2f} | "
+                     f"{mask_ms:.1f} | {len(same)}/{len(ss)} | {batched[mode]:.2f} |")
     print("\n".join(lines))
     if args.out:
-        Path(args.out).write_text(json.dumps({"summary": summary, "rows": [r["id"] for r in rows],
-                                              "compile_seconds": compile_s,
-                                              "raw": {m: [s.__dict__ for s in ss] for m, ss in stats.items()}},
+        Path(args.out).write_text(json.dumps({"summary": summary, "rows": [r["id"] for r in rows], "plans": plans},
                                              indent=1))
     return 0
 

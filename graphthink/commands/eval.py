@@ -39,6 +39,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="state-aware constrained decoding: only subtasks whose preconditions hold (implies "
                         "--constrained)")
     p.add_argument("--no-verify", action="store_true", help="LLM: no verify -> feedback -> correct loop")
+    p.add_argument("--dtype", default="auto", choices=("auto", "float32", "bfloat16"),
+                   help="LLM weights (local backend; auto: bfloat16 where the CPU has AMX/AVX512-BF16)")
+    p.add_argument("--threads", type=int, default=1, help="LLM: torch intra-op threads (default 1)")
+    p.add_argument("--batch-size", type=int, default=16, help="LLM: tasks planned per batched generation")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
 
@@ -89,12 +93,12 @@ def run(args: argparse.Namespace) -> int:
         return _fail(f"{domain_path}: no task type {', '.join(missing)}")
     opts = {"mode": args.search_mode, "width": args.beam, "backend": args.backend, "model": args.model,
             "strategy": args.strategy, "constrained": args.constrained, "verify": not args.no_verify,
-            "state_aware": args.state_aware}
+            "state_aware": args.state_aware, "dtype": args.dtype, "threads": args.threads}
     runs = {}
     for name in names:
         planner = make_planner(name, domain, **opts)
         label = getattr(planner, "name", name)
-        runs[label] = evaluate(domain, rows, planner, progress=not args.quiet, name=label)
+        runs[label] = evaluate(domain, rows, planner, progress=not args.quiet, name=label, batch_size=args.batch_size)
     meta = {"dataset": str(args.dataset), "domain": str(domain_path), "tasks": len(rows), "planners": list(runs)}
     res = results(runs, meta)
     if ablations:

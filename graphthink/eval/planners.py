@@ -93,7 +93,9 @@ def make_planner(name: str, domain: Domain, **opts: Any) -> Any:
         from graphthink.planner import Planner as LLMPlanner
         from graphthink.planner import make_backend
 
-        backend = make_backend(opts.get("backend"), opts.get("model"))
+        local = opts.get("backend") in (None, "transformers")
+        extra = {k: opts[k] for k in ("dtype", "threads") if local and opts.get(k) is not None}
+        backend = make_backend(opts.get("backend"), opts.get("model"), **extra)
         strategy = opts.get("strategy") or default_strategy(opts.get("model"))
         state_aware = bool(opts.get("state_aware", False))
         planner = LLMPlanner(domain, backend, strategy=strategy, constrained=bool(opts.get("constrained", False)),

@@ -165,13 +165,15 @@ class TransformersBackend:
 
     def __init__(self, model: str | None = None, threads: int | None = 1, jump_forward: bool = True,
                  seed: int = 0, grammar_cache: int = 64, contract_prefix: str | None = CONTRACT_PREFIX,
-                 dtype: str = "float32"):
+                 dtype: str = "auto"):
         import torch
 
-        from graphthink.models import load_causal_lm
+        from graphthink.models import bf16_supported, load_causal_lm
 
-        if dtype not in ("float32", "bfloat16"):
-            raise ValueError(f"dtype must be float32 or bfloat16, not {dtype!r}")
+        if dtype not in ("auto", "float32", "bfloat16"):
+            raise ValueError(f"dtype must be auto, float32 or bfloat16, not {dtype!r}")
+        if dtype == "auto":  # bf16 weights: 1.5-2x faster decoding with AMX-BF16, the same plans (BENCHMARKS.md)
+            dtype = "bfloat16" if bf16_supported() else "float32"
         self.torch = torch
         self.model, self.tok = load_causal_lm(model, dtype=getattr(torch, dtype), threads=threads)
         self.model_name = model or "smollm2-135m-instruct"

@@ -56,15 +56,6 @@ def sft_records(domain: Domain, rows: list[dict[str, Any]], strategy: str, seed:
     return out
 
 
-def bf16_supported() -> bool:
-    """bf16 autocast pays on CPUs with AMX/AVX512-BF16 (2-3x here); elsewhere it is slower than float32."""
-    try:
-        flags = Path("/proc/cpuinfo").read_text(encoding="utf-8")
-    except OSError:
-        return False
-    return "amx_bf16" in flags or "avx512_bf16" in flags
-
-
 def save_adapter(model, tokenizer, target: Path, card: dict[str, Any]) -> None:
     """Write the LoRA adapter, tokenizer and training facts to `target` atomically (temp dir, then rename)."""
     target.parent.mkdir(parents=True, exist_ok=True)
@@ -93,7 +84,7 @@ def train_sft(domain: Domain, rows: list[dict[str, Any]], config: TrainConfig, o
     from transformers import AutoModelForCausalLM, AutoTokenizer
     from trl import SFTConfig, SFTTrainer
 
-    from graphthink.models import resolve_model_dir
+    from graphthink.models import bf16_supported, resolve_model_dir
 
     if config.torch_threads is not None:
         torch.set_num_threads(config.torch_threads)
