@@ -1,20 +1,21 @@
 """`gtc compile`: write every artifact of a domain into a build directory, atomically.
 
 The directory is assembled in a sibling temp dir and renamed into place only when complete, so a failed
-or interrupted build never leaves a partial directory. A build whose manifest records the same source
-hashes and compiler version is up to date and is not redone (use force=True to rebuild).
+or interrupted build never leaves a partial directory (compiler.atomic). An existing output directory is
+replaced only when it is a build made by gtc (its manifest lists every file in it); anything else is refused.
+A build whose manifest records the same source hashes, compiler version and output file hashes is up to
+date and is not redone (use force=True to rebuild).
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-import shutil
-import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from compiler.atomic import publish_dir
 from compiler.export import write_graph_files, write_translation_files
 from compiler.ir import IR_SCHEMA_VERSION, Domain
 from compiler.version import COMPILER_VERSION
@@ -50,39 +51,57 @@ def write_ir_files(domain: Domain, out: Path) -> list[str]:
     return ["domain.json", "domain.schema.json"]
 
 
-def sources_unchanged(manifest_path: Path) -> bool:
-    """True when the manifest's compiler version and every recorded source hash still match."""
+def _manifest(output: Path) -> dict | None:
     try:
-        manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
-        if manifest.get("compiler_version") != COMPILER_VERSION:
+        manifest = json.loads((output / "manifest.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return manifest if isinstance(manifest, dict) and isinstance(manifest.get("files"), dict) else None
+
+
+def is_gtc_build(output: Path) -> bool:
+    """A directory gtc made: a manifest, and no file in it that the manifest does not list."""
+    manifest = _manifest(Path(output))
+    if manifest is None:
+        return False
+    listed = {*manifest["files"], "manifest.json"}
+    present = {p.relative_to(output).as_posix() for p in Path(output).rglob("*") if not p.is_dir()}
+    return present <= listed
+
+
+def sources_unchanged(output: Path) -> bool:
+    """True when the compiler version, every recorded source hash and every output file hash still match."""
+    manifest = _manifest(Path(output))
+    try:
+        if manifest is None or manifest.get("compiler_version") != COMPILER_VERSION:
             return False
-        return all(Path(s["path"]).is_file() and _sha(Path(s["path"])) == s["sha256"] for s in manifest["sources"])
+        sources_ok = all(Path(s["path"]).is_file() and _sha(Path(s["path"])) == s["sha256"]
+                         for s in manifest["sources"])
+        return sources_ok and all((Path(output) / name).is_file() and _sha(Path(output) / name) == sha
+                                  for name, sha in manifest["files"].items())
     except (OSError, ValueError, KeyError, TypeError):
         return False
 
 
 def is_up_to_date(output: Path, root: str | None = None) -> bool:
-    """Is `output` a complete build of `root` (any root if None) from unchanged sources?"""
-    manifest_path = Path(output) / "manifest.json"
+    """Is `output` a complete, unmodified build of `root` (any root if None) from unchanged sources?"""
+    manifest = _manifest(Path(output))
+    if manifest is None:
+        return False
     if root is not None:
         from compiler.loader import display_path
 
-        try:
-            if json.loads(manifest_path.read_text(encoding="utf-8")).get("root") != display_path(Path(root)):
-                return False
-        except (OSError, ValueError, AttributeError):
+        if manifest.get("root") != display_path(Path(root)):
             return False
-    return sources_unchanged(manifest_path)
+    return sources_unchanged(Path(output))
 
 
 def build(domain: Domain, output: Path, force: bool = False) -> BuildResult:
     output = Path(output)
     if not force and output.is_dir() and is_up_to_date(output):
-        manifest = json.loads((output / "manifest.json").read_text(encoding="utf-8"))
-        return BuildResult(output, False, sorted(manifest["files"]))
-    output.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{output.name}.tmp-", dir=output.parent))
-    try:
+        return BuildResult(output, False, sorted([*_manifest(output)["files"], "manifest.json"]))
+
+    def fill(staging: Path) -> list[str]:
         files: list[str] = []
         for writer in _writers():
             files += writer(domain, staging)
@@ -96,21 +115,7 @@ def build(domain: Domain, output: Path, force: bool = False) -> BuildResult:
             "counts": {"subtasks": len(domain.subtasks), "edges": len(domain.edges), "tasks": len(domain.tasks)},
         }
         (staging / "manifest.json").write_text(json.dumps(manifest, indent=1), encoding="utf-8")
-        _swap_into_place(staging, output)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
+        return files
+
+    files = publish_dir(output, fill, is_gtc_build, what="gtc build")
     return BuildResult(output, True, sorted([*files, "manifest.json"]))
-
-
-def _swap_into_place(staging: Path, output: Path) -> None:
-    if output.exists() and not output.is_dir():
-        raise NotADirectoryError(f"{output} exists and is not a directory")
-    old = None
-    if output.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{output.name}.old-", dir=output.parent))
-        old.rmdir()
-        output.rename(old)
-    staging.rename(output)
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)

@@ -9,9 +9,10 @@ import sys
 from pathlib import Path
 
 from compiler import check_file
+from compiler.atomic import OutputError
 from compiler.diagnostics import Diagnostic, render_json, render_text
 
-EXIT_OK, EXIT_DIAGNOSTICS, EXIT_UNUSABLE = 0, 1, 2
+EXIT_OK, EXIT_DIAGNOSTICS, EXIT_UNUSABLE, EXIT_INTERNAL = 0, 1, 2, 3
 
 
 def _report(diags: list[Diagnostic], texts: dict[str, str], fmt: str) -> None:
@@ -58,8 +59,10 @@ def _compile_or_report(path: str, fmt: str = "text"):
 
 
 def cmd_compile(args: argparse.Namespace) -> int:
-    from compiler.build import build, is_up_to_date
+    from compiler.atomic import check_replaceable
+    from compiler.build import build, is_gtc_build, is_up_to_date
 
+    check_replaceable(Path(args.output), is_gtc_build, "gtc build")  # refuse before doing any work
     if not args.force and is_up_to_date(Path(args.output), args.file):
         if args.format == "json":
             print(json.dumps({"output": str(args.output), "rebuilt": False}))
@@ -164,6 +167,12 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("gtc: interrupted", file=sys.stderr)
         return 130
+    except OutputError as err:
+        print(f"gtc {args.command}: error: {err}", file=sys.stderr)
+        return EXIT_UNUSABLE
+    except MemoryError:
+        print(f"gtc {args.command}: error: out of memory (see the size limits in docs/language.md)", file=sys.stderr)
+        return EXIT_UNUSABLE
     except OSError as err:
         print(f"gtc {args.command}: error: {err.strerror or err}: {err.filename or ''}".rstrip(": "), file=sys.stderr)
         return EXIT_UNUSABLE
@@ -172,7 +181,7 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"gtc {args.command}: internal error: {type(err).__name__}: {err} "
               "(rerun with GTC_DEBUG=1 for a traceback, and please report it)", file=sys.stderr)
-        return 3
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

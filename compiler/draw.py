@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
+import io
 import math
-import os
-import tempfile
 from pathlib import Path
 
+from compiler.atomic import write_file
 from compiler.ir import Domain
 
 
@@ -65,14 +65,9 @@ def draw_png(domain: Domain, out: Path) -> None:
     mx.grid(which="minor", color="0.85", lw=0.5)
     mx.tick_params(which="minor", length=0)
     fig.tight_layout()
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".png", dir=out.parent)
-    os.close(fd)
+    buf = io.BytesIO()
     try:
-        fig.savefig(tmp, dpi=110)
-        os.replace(tmp, out)
+        fig.savefig(buf, format="png", dpi=110)
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    write_file(out, buf.getvalue())

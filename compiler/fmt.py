@@ -12,9 +12,7 @@ from __future__ import annotations
 
 import bisect
 import itertools
-import os
 import sys
-import tempfile
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
@@ -23,6 +21,7 @@ from pathlib import Path
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedInput
 
+from compiler.atomic import write_file
 from compiler.diagnostics import render_text
 from compiler.loader import display_path, read_source
 from compiler.syntax import _COMMENT_OR_STRING, grammar_path, parse_text
@@ -223,18 +222,6 @@ def _expand(paths: Sequence[str]) -> list[Path]:
     return out
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-        os.chmod(tmp, path.stat().st_mode & 0o7777)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def format_paths(files: Sequence[str], check: bool = False) -> int:
     """Format files (directories: every .gt below) in place, or with `check` only report; -> exit code."""
     code = 0
@@ -257,6 +244,6 @@ def format_paths(files: Sequence[str], check: bool = False) -> int:
             print(f"would reformat {shown}", file=sys.stderr)
             code = max(code, 1)
         else:
-            _write_atomic(path, new)
+            write_file(path, new)
             print(f"formatted {shown}", file=sys.stderr)
     return code

@@ -9,10 +9,9 @@ fast scorer from exactly this dict.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
 
+from compiler.atomic import write_file
 from compiler.ir import Domain, Term
 
 REWARD_SPEC_VERSION = "1.0"
@@ -73,14 +72,5 @@ def write_reward_files(domain: Domain, out_dir: str | Path) -> list[str]:
     """Write reward_spec.json into `out_dir` atomically (temp file + rename); return the names written."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    target = out / REWARD_SPEC_FILE
-    fd, tmp = tempfile.mkstemp(dir=out, prefix=".reward_spec.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            json.dump(reward_spec(domain), fh, indent=2, sort_keys=True)
-            fh.write("\n")
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_file(out / REWARD_SPEC_FILE, json.dumps(reward_spec(domain), indent=2, sort_keys=True) + "\n")
     return [REWARD_SPEC_FILE]
