@@ -24,7 +24,7 @@ from lark.exceptions import UnexpectedInput
 from compiler.atomic import write_file
 from compiler.diagnostics import render_text
 from compiler.loader import display_path, read_source
-from compiler.syntax import _COMMENT_OR_STRING, grammar_path, parse_text
+from compiler.syntax import _COMMENT_OR_STRING, LineIndex, grammar_path, parse_text
 
 WIDTH = 120
 INDENT = "  "
@@ -99,12 +99,12 @@ def _units(tree: Tree) -> list[_Unit]:
 
 def _comments(text: str) -> list[_Comment]:
     lines = text.split("\n")
+    index = LineIndex.of(text)
     out = []
     for m in _COMMENT_OR_STRING.finditer(text):
         if m.group().startswith('"'):
             continue
-        line = text.count("\n", 0, m.start()) + 1
-        column = m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
+        line, column = index.position(m.start())
         full = not lines[line - 1][:column - 1].strip()
         out.append(_Comment(m.group().rstrip(), line, column, full))
     return out

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import gc
 import json
+import stat
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -11,7 +12,7 @@ from pathlib import Path
 
 from compiler import ast
 from compiler.diagnostics import Diagnostic
-from compiler.syntax import parse_text
+from compiler.syntax import _COMMENT_OR_STRING, parse_text
 
 
 @dataclass
@@ -35,16 +36,45 @@ class Program:
     unusable: bool = False
 
 
-def read_source(path: Path) -> tuple[str | None, str]:
-    """Text of a source file, or None and the reason it cannot be used."""
+MAX_SOURCE_BYTES = 64 * 2**20  # a .gt file, comments included (docs/language.md, "Limits")
+MAX_CODE_BYTES = 4 * 2**20  # its text outside comments
+MAX_DATA_BYTES = 16 * 2**20  # a member data file
+
+
+def _mb(n: int) -> str:
+    return f"{n / 2**20:.1f} MB"
+
+
+def read_limited(path: Path, limit: int, what: str) -> tuple[bytes | None, str]:
+    """The bytes of a regular file of at most `limit` bytes, or None and the reason it cannot be used.
+    Never blocks on a FIFO or device and never reads more than limit + 1 bytes."""
     try:
-        raw = path.read_bytes()
+        info = path.stat()
     except FileNotFoundError:
         return None, "file not found"
-    except IsADirectoryError:
-        return None, "is a directory, not a .gt file"
     except OSError as err:
         return None, f"cannot be read ({err.strerror})"
+    if stat.S_ISDIR(info.st_mode):
+        return None, f"is a directory, not a {what}"
+    if not stat.S_ISREG(info.st_mode):
+        return None, f"is not a regular file (a FIFO, socket or device), not a {what}"
+    if info.st_size > limit:
+        return None, f"is {_mb(info.st_size)}; a {what} may be at most {_mb(limit)} (docs/language.md, Limits)"
+    try:
+        with path.open("rb") as fh:
+            raw = fh.read(limit + 1)
+    except OSError as err:
+        return None, f"cannot be read ({err.strerror})"
+    if len(raw) > limit:
+        return None, f"grew past {_mb(limit)} while being read; a {what} may be at most {_mb(limit)}"
+    return raw, ""
+
+
+def read_source(path: Path) -> tuple[str | None, str]:
+    """Text of a source file, or None and the reason it cannot be used."""
+    raw, why = read_limited(path, MAX_SOURCE_BYTES, ".gt file")
+    if raw is None:
+        return None, why
     if b"\x00" in raw:
         return None, "is a binary file, not .gt text"
     try:
@@ -53,6 +83,11 @@ def read_source(path: Path) -> tuple[str | None, str]:
         line = raw.count(b"\n", 0, err.start) + 1
         column = err.start - (raw.rfind(b"\n", 0, err.start) + 1) + 1
         return None, f"is not UTF-8 text (invalid byte 0x{raw[err.start]:02x} at line {line}, column {column})"
+    code = len(_COMMENT_OR_STRING.sub(lambda m: m.group() if m.group().startswith('"') else "", text))
+    if code > MAX_CODE_BYTES:
+        return None, (f"holds {_mb(code)} of declarations outside comments; the limit is {_mb(MAX_CODE_BYTES)} "
+                      "(docs/language.md, Limits): split it with 'import', or list large meta-classes in a "
+                      "member data file")
     return text.removeprefix("\ufeff"), ""
 
 
@@ -131,13 +166,15 @@ def _include(path: Path, decl: ast.IncludeDecl, program: Program, stack: list[Pa
 def _data_members(path: Path, decl: ast.MetaclassDecl, program: Program) -> None:
     file = (path.parent / decl.data_file).resolve()
     key = (display_path(path), decl.name, decl.data_file)
+    data_bytes, why = read_limited(file, MAX_DATA_BYTES, "member data file")
     try:
-        raw = file.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as err:
+        raw = data_bytes.decode("utf-8") if data_bytes is not None else None
+    except UnicodeDecodeError as err:
+        raw, why = None, f"is not UTF-8 text (invalid byte at offset {err.start})"
+    if raw is None:
         program.diagnostics.append(Diagnostic(
             "E503", f"member data file \"{decl.data_file}\" cannot be read", decl.span,
-            expected="a JSON or text file relative to this .gt file",
-            found=f"{display_path(file)}: {getattr(err, 'strerror', None) or err}"))
+            expected="a JSON or text file relative to this .gt file", found=f"{display_path(file)}: {why}"))
         return
     program.data_texts[display_path(file)] = raw
     if file.suffix == ".json":

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import bisect
 import re
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
@@ -69,18 +71,42 @@ def _describe_expected(names: set[str]) -> str:
     return ", ".join(sorted(pretty))
 
 
-def _end_position(text: str) -> tuple[int, int]:
-    """Line and column just after the last non-blank character outside comments."""
-    code = _COMMENT_OR_STRING.sub(lambda m: m.group() if m.group().startswith('"') else "", text)
+@dataclass(frozen=True)
+class LineIndex:
+    """Offsets of every line start: line and column of any offset in O(log lines), built once in O(n)."""
+
+    starts: tuple[int, ...]
+
+    @classmethod
+    def of(cls, text: str) -> LineIndex:
+        return cls((0, *(m.end() for m in re.finditer("\n", text))))
+
+    def line(self, offset: int) -> int:
+        return bisect.bisect_right(self.starts, offset)
+
+    def position(self, offset: int) -> tuple[int, int]:
+        line = self.line(offset)
+        return line, offset - self.starts[line - 1] + 1
+
+
+def _end_position(chunk: str, first_line: int) -> tuple[int, int]:
+    """Line and column just after the last non-blank character outside comments of a chunk that starts a line."""
+    code = _COMMENT_OR_STRING.sub(lambda m: m.group() if m.group().startswith('"') else "", chunk)
     last = code.rstrip().split("\n")
-    return max(len(last), 1), len(last[-1]) + 1
+    return first_line + max(len(last), 1) - 1, len(last[-1]) + 1
 
 
-def _syntax_diagnostic(err: UnexpectedInput, path: str, text: str, chunk_end: int | None = None) -> Diagnostic:
-    line, col = max(err.line, 1), max(err.column, 1)
-    eof_line, eof_col = _end_position(text[:chunk_end] if chunk_end is not None else text)
+def _syntax_diagnostic(err: UnexpectedInput, path: str, text: str, index: LineIndex,
+                       start: int = 0, chunk_end: int | None = None) -> Diagnostic:
+    """The diagnostic of a parse error in text[start:chunk_end] (a chunk that starts a line; whole text if
+    chunk_end is None): the error's positions are relative to the chunk."""
+    end = len(text) if chunk_end is None else chunk_end
+    first_line = index.line(start)
+    line, col = max(err.line, 1) + first_line - 1, max(err.column, 1)
+    eof_line, eof_col = _end_position(text[start:end], first_line)
     if isinstance(err, UnexpectedCharacters):
-        ch = text[err.pos_in_stream] if err.pos_in_stream < len(text) else ""
+        pos = start + err.pos_in_stream
+        ch = text[pos] if pos < len(text) else ""
         found = repr(ch)
         message = f"unexpected character {found}"
         expected = _describe_expected(set(err.allowed or ()))
@@ -103,9 +129,9 @@ def _syntax_diagnostic(err: UnexpectedInput, path: str, text: str, chunk_end: in
     if tok.type == "$END":
         line, col = eof_line, eof_col
         suggestion = "a declaration is incomplete; check for a missing '}' or ')'"
-        if chunk_end is not None and text[chunk_end:].strip():
-            nxt = text[chunk_end:].lstrip()
-            found = f"the next declaration ('{nxt.split(None, 1)[0]}', line {text.count(chr(10), 0, chunk_end) + 1})"
+        if chunk_end is not None and text[chunk_end:chunk_end + 200].strip():
+            nxt = text[chunk_end:chunk_end + 200].lstrip()
+            found = f"the next declaration ('{nxt.split(None, 1)[0]}', line {index.line(chunk_end)})"
             return Diagnostic("E001", "unexpected end of declaration", ast.Span(path, line, col),
                               expected=expected, found=found, suggestion=suggestion)
     elif tok.type == "NAME" and tok.value.lower() in RESERVED and tok.value not in RESERVED:
@@ -120,13 +146,12 @@ def _syntax_diagnostic(err: UnexpectedInput, path: str, text: str, chunk_end: in
 _COMMENT_OR_STRING = re.compile(r'"(?:\\.|[^"\\\n])*"|(?://|#)[^\n]*')
 
 
-def _comments(text: str) -> tuple[ast.Comment, ...]:
+def _comments(text: str, index: LineIndex) -> tuple[ast.Comment, ...]:
     out = []
     for m in _COMMENT_OR_STRING.finditer(text):
         if m.group().startswith('"'):
             continue
-        line = text.count("\n", 0, m.start()) + 1
-        col = m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
+        line, col = index.position(m.start())
         out.append(ast.Comment(m.group(), line, col))
     return tuple(out)
 
@@ -148,25 +173,23 @@ def _chunks(text: str) -> list[tuple[int, int]]:
     return [(bounds[i], bounds[i + 1]) for i in range(len(bounds) - 1) if bounds[i] < bounds[i + 1]]
 
 
-def _blank_outside(text: str, start: int, end: int) -> str:
-    def blank(s: str) -> str:
-        return re.sub(r"[^\n]", " ", s)
-    return blank(text[:start]) + text[start:end] + blank(text[end:])
-
-
 def parse_text(text: str, path: str) -> tuple[ast.SourceFile | None, list[Diagnostic]]:
-    """Parse one file. Returns the syntax tree (None if any syntax error) and diagnostics."""
+    """Parse one file. Returns the syntax tree (None if any syntax error) and diagnostics.
+
+    On a syntax error every top-level declaration is parsed on its own (error recovery), so all errors are
+    reported at once; each chunk is parsed from its own slice of the text, so the work stays linear in size."""
+    index = LineIndex.of(text)
     try:
         tree = parser().parse(text)
     except UnexpectedInput:
         diags: list[Diagnostic] = []
         for start, end in _chunks(text):
             try:
-                chunk_tree = parser().parse(_blank_outside(text, start, end))
+                chunk_tree = parser().parse(text[start:end])
             except UnexpectedInput as err:
-                diags.append(_syntax_diagnostic(err, path, text, end))
+                diags.append(_syntax_diagnostic(err, path, text, index, start, end))
                 continue
-            builder = _Builder(path)
+            builder = _Builder(path, line_offset=index.line(start) - 1)
             for child in chunk_tree.children:
                 builder.item(child)
             diags += builder.diagnostics
@@ -174,13 +197,13 @@ def parse_text(text: str, path: str) -> tuple[ast.SourceFile | None, list[Diagno
             try:
                 parser().parse(text)
             except UnexpectedInput as err:
-                diags.append(_syntax_diagnostic(err, path, text))
+                diags.append(_syntax_diagnostic(err, path, text, index))
         return None, sorted(diags, key=lambda d: (d.span.line, d.span.column))
     builder = _Builder(path)
     decls = tuple(builder.item(child) for child in tree.children)
     if builder.diagnostics:
         return None, builder.diagnostics
-    return ast.SourceFile(path, text, decls, _comments(text)), []
+    return ast.SourceFile(path, text, decls, _comments(text, index)), []
 
 
 _ESCAPES = {"n": "\n", "t": "\t", '"': '"', "\\": "\\"}
@@ -189,18 +212,20 @@ _ESCAPES = {"n": "\n", "t": "\t", '"': '"', "\\": "\\"}
 class _Builder:
     """Parse tree -> syntax tree."""
 
-    def __init__(self, path: str):
+    def __init__(self, path: str, line_offset: int = 0):
         self.path = path
+        self.line_offset = line_offset  # lines before the parsed chunk (error recovery parses slices)
         self.diagnostics: list[Diagnostic] = []
 
     def span(self, node: Tree | Token) -> ast.Span:
+        k = self.line_offset
         if isinstance(node, Token):
-            return ast.Span(self.path, node.line, node.column, node.end_line or node.line,
+            return ast.Span(self.path, node.line + k, node.column, (node.end_line or node.line) + k,
                             node.end_column or node.column + len(node))
         meta = node.meta
         if getattr(meta, "empty", True):
-            return ast.Span(self.path, 1, 1)
-        return ast.Span(self.path, meta.line, meta.column, meta.end_line, meta.end_column)
+            return ast.Span(self.path, 1 + k, 1)
+        return ast.Span(self.path, meta.line + k, meta.column, meta.end_line + k, meta.end_column)
 
     def string(self, tok: Token | None) -> str:
         if tok is None:
@@ -223,7 +248,7 @@ class _Builder:
                 col = tok.column + 1 + i
                 self.diagnostics.append(Diagnostic(
                     "E003", f"invalid escape '\\{nxt}' in string",
-                    ast.Span(self.path, tok.line, col, tok.line, col + 2),
+                    ast.Span(self.path, tok.line + self.line_offset, col, tok.line + self.line_offset, col + 2),
                     expected="one of \\n \\t \\\" \\\\ \\uXXXX", found=f"\\{nxt}",
                     suggestion="write a literal backslash as \\\\"))
                 i += 2
