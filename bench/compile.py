@@ -9,6 +9,11 @@ compatible pairs grows linearly (about GROUP successors per subtask), as in real
 of subtasks share no objects; the 20 predicates are shared by all groups.
 
     .venv/bin/python bench/compile.py [--sizes 100 1000 5000] [--naive-budget 60]
+    .venv/bin/python bench/compile.py --hostile [--comment-mb 1 10 50] [--broken 2000 20000 80000]
+
+`--hostile` times `compiler.check_file` (what `gtc check` runs) on files made to be slow: 1 / 10 / 50 MB of
+comments after a small valid domain, and files of N broken declarations (every one a syntax error, so the
+per-declaration error recovery runs N times). Linear = the time grows with the size, MB/s stays flat.
 """
 
 from __future__ import annotations
@@ -60,6 +65,40 @@ def generate(n_subtasks: int, n_predicates: int = N_PREDICATES, group: int = GRO
     return "\n".join(lines) + "\n"
 
 
+HEAD = 'domain hostile "hostile input"\npredicate ready\ninit ready\n'
+BROKEN = 'subtask Broken{i}( "never closed" {{\n  pre ready\n'
+
+
+def comment_file(mb: float) -> str:
+    line = "// a comment of forty characters, padding\n"
+    return HEAD + line * int(mb * 2**20 / len(line))
+
+
+def broken_file(n: int) -> str:
+    return HEAD + "".join(BROKEN.format(i=i) for i in range(n))
+
+
+def hostile(comment_mb: list[float], broken: list[int]) -> int:
+    """Table of check_file times on the hostile files (one run each: the large ones take seconds)."""
+    from compiler import check_file
+
+    cases = [(f"comments {mb:g} MB", comment_file(mb)) for mb in comment_mb]
+    cases += [(f"broken declarations {n:,}", broken_file(n)) for n in broken]
+    print("| input | size (MB) | diagnostics | check wall (s) | check CPU (s) | MB per CPU s |")
+    print("|---|---:|---:|---:|---:|---:|")
+    with tempfile.TemporaryDirectory() as tmp:
+        check_file(REPO / "domains" / "alfred.gt")  # warm-up
+        for label, text in cases:
+            path = Path(tmp) / "hostile.gt"
+            path.write_text(text, encoding="utf-8")
+            del text
+            wall, cpu, (_, diags, _) = best_of(lambda p=path: check_file(p), 1)
+            mb = path.stat().st_size / 2**20
+            print(f"| {label} | {mb:.2f} | {len(diags):,} | {wall:.2f} | {cpu:.2f} | {mb / max(cpu, 1e-9):.2f} |",
+                  flush=True)
+    return 0
+
+
 def best_of(fn: Callable[[], object], repeat: int) -> tuple[float, float, object]:
     """Best wall-clock and best CPU seconds over `repeat` runs, and the result."""
     wall, cpu, result = math.inf, math.inf, None
@@ -85,10 +124,15 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[100, 1000, 5000])
     ap.add_argument("--naive-budget", type=float, default=60.0, help="skip naive runs estimated above this (s)")
+    ap.add_argument("--hostile", action="store_true", help="time gtc check on huge comment / broken files")
+    ap.add_argument("--comment-mb", type=float, nargs="+", default=[1, 10, 50])
+    ap.add_argument("--broken", type=int, nargs="+", default=[2000, 20000, 80000])
     args = ap.parse_args(argv)
 
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}, load average {os.getloadavg()[0]:.1f} at start", flush=True)
+    if args.hostile:
+        return hostile(args.comment_mb, args.broken)
     alfred = REPO / "domains" / "alfred.gt"
     rows, naive_per_pair = [], None
     with tempfile.TemporaryDirectory() as tmp:

@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict
 
+from compiler.atomic import write_file
 from graphthink.plan import Step
 from graphthink.search import GoalAtom
 
@@ -45,21 +44,9 @@ class Row(BaseModel):
 
 def write_rows(path: str | Path, rows: Iterable[Row]) -> int:
     """Write rows as JSONL through a temporary file renamed into place; returns the number written."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    n = 0
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            for row in rows:
-                f.write(row.model_dump_json() + "\n")
-                n += 1
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return n
+    lines = [row.model_dump_json() + "\n" for row in rows]
+    write_file(path, "".join(lines))
+    return len(lines)
 
 
 def read_rows(path: str | Path) -> list[Row]:

@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+from compiler.atomic import publish_dir
 from graphthink.eval.metrics import Judgement, group, summarize
 
 COLUMNS = (("accuracy", "Acc"), ("sr", "SR"), ("gc", "GC"), ("gpr", "GPR"), ("msr", "MSR"), ("asr", "ASR"),
@@ -108,25 +106,24 @@ def horizon_figure(res: Mapping, path: Path) -> None:
     plt.close(fig)
 
 
+REPORT_FILES = frozenset({"results.json", "report.md", "horizon.png"})
+
+
+def is_report_dir(path: Path) -> bool:
+    """A directory `write_report` made: results.json and nothing but the report's files."""
+    names = {p.name for p in Path(path).iterdir()}
+    return "results.json" in names and names <= REPORT_FILES
+
+
 def write_report(out_dir: str | Path, res: Mapping) -> Path:
-    """Write results.json, report.md and horizon.png into a temporary folder, then move it into place."""
+    """Write results.json, report.md and horizon.png into a temporary folder, then move it into place. An
+    existing `out_dir` is replaced only if it is an earlier report (compiler.atomic.publish_dir)."""
     out = Path(out_dir)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
+
+    def fill(tmp: Path) -> None:
         (tmp / "results.json").write_text(json.dumps(res, indent=1), encoding="utf-8")
         (tmp / "report.md").write_text(markdown(res), encoding="utf-8")
         horizon_figure(res, tmp / "horizon.png")
-        os.chmod(tmp, 0o755)
-        if out.exists():
-            old = out.with_name(f".{out.name}.old")
-            shutil.rmtree(old, ignore_errors=True)
-            out.rename(old)
-            tmp.rename(out)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            tmp.rename(out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+
+    publish_dir(out, fill, is_report_dir, what="eval report")
     return out

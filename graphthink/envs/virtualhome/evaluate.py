@@ -105,48 +105,48 @@ def planner_view(domain: Domain, task: VHTask):
     return view.env_objects, view.initial
 
 
-def write_report(out: Path, results: dict[str, list[Judgement]]) -> list[Path]:
-    """results.json (per variant: summary + judgements), summary.md and errors.png, written atomically."""
-    import os
-    import tempfile
+VH_REPORT_FILES = frozenset({"results.json", "summary.md", "errors.png"})
 
+
+def is_vh_report(path: Path) -> bool:
+    names = {p.name for p in Path(path).iterdir()}
+    return "results.json" in names and names <= VH_REPORT_FILES
+
+
+def write_report(out: Path, results: dict[str, list[Judgement]]) -> list[Path]:
+    """results.json (per variant: summary + judgements), summary.md and errors.png, as one directory renamed
+    into place; an existing `out` is replaced only if it is an earlier such report (compiler.atomic)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    out.mkdir(parents=True, exist_ok=True)
+    from compiler.atomic import publish_dir
+
     summaries = {k: summarize(v) for k, v in results.items()}
     payload = {k: {"summary": summaries[k], "judgements": [asdict(j) for j in v]} for k, v in results.items()}
-    files = []
 
-    def atomic(path: Path, write) -> None:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-        os.close(fd)
+    def fill(tmp: Path) -> None:
+        (tmp / "results.json").write_text(json.dumps(payload, indent=1), encoding="utf-8")
+        (tmp / "summary.md").write_text(markdown_table(summaries), encoding="utf-8")
+        cats = [*ERROR_CATEGORIES, "unsupported", "other"]
+        fig, ax = plt.subplots(figsize=(9, 3.5))
+        width = 0.8 / max(1, len(summaries))
+        for i, (name, s) in enumerate(summaries.items()):
+            ax.bar([x + i * width for x in range(len(cats) + 2)], [s["success"], s["executable"]]
+                   + [s["errors"][c] for c in cats], width, label=name)
+        ax.set_xticks([x + width * (len(summaries) - 1) / 2 for x in range(len(cats) + 2)])
+        ax.set_xticklabels(["success", "executable", *cats], rotation=30, ha="right", fontsize=8)
+        ax.set_ylabel("% of tasks")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
         try:
-            write(tmp)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-        files.append(path)
+            fig.savefig(tmp / "errors.png", format="png", dpi=120)
+        finally:
+            plt.close(fig)
 
-    atomic(out / "results.json", lambda t: Path(t).write_text(json.dumps(payload, indent=1), encoding="utf-8"))
-    atomic(out / "summary.md", lambda t: Path(t).write_text(markdown_table(summaries), encoding="utf-8"))
-    cats = [*ERROR_CATEGORIES, "unsupported", "other"]
-    fig, ax = plt.subplots(figsize=(9, 3.5))
-    width = 0.8 / max(1, len(summaries))
-    for i, (name, s) in enumerate(summaries.items()):
-        ax.bar([x + i * width for x in range(len(cats) + 2)], [s["success"], s["executable"]]
-               + [s["errors"][c] for c in cats], width, label=name)
-    ax.set_xticks([x + width * (len(summaries) - 1) / 2 for x in range(len(cats) + 2)])
-    ax.set_xticklabels(["success", "executable", *cats], rotation=30, ha="right", fontsize=8)
-    ax.set_ylabel("% of tasks")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    atomic(out / "errors.png", lambda t: fig.savefig(t, format="png", dpi=120))
-    plt.close(fig)
-    return files
+    publish_dir(Path(out), fill, is_vh_report, what="VirtualHome report")
+    return [Path(out) / n for n in ("results.json", "summary.md", "errors.png")]
 
 
 def markdown_table(summaries: dict[str, dict]) -> str:
