@@ -10,6 +10,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 ORDER = [
     ("compile.md", "Compiler (issue 2): bench/compile.py"),
+    ("hostile_check.md", "gtc check on hostile input (issue 11): bench/compile.py --hostile"),
     ("world.md", "ALFRED world and executor (issue 3): bench/world.py"),
     ("eval.md", "Datasets, oracle and task-graph search baseline (issue 3): graphthink eval"),
     ("planner.md", "Planner (issue 4): strategies x decoding x verification, bench/decode.py"),
