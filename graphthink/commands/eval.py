@@ -21,7 +21,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "virtualhome: domains/virtualhome.gt)")
     p.add_argument("--planner", default="oracle",
                    help="comma-separated planners: oracle, search, llm (virtualhome: oracle, llm)")
-    p.add_argument("--report", required=True, help="report directory (results.json, report.md, horizon.png)")
+    p.add_argument("--report", required=True, help="report directory (results.json, report.md, horizon.png); "
+                   "an existing directory is replaced only if it is an earlier report")
     p.add_argument("--n", "--limit", dest="n", type=int, default=None,
                    help="evaluate only the first N tasks (virtualhome: a subsample of N test tasks)")
     p.add_argument("--ablation", default=None,
@@ -65,16 +66,18 @@ def run(args: argparse.Namespace) -> int:
         if err:
             return _fail(err)
 
-    from graphthink.datasets.rows import read_rows
+    from graphthink.datasets.rows import check_rows, read_rows
     from graphthink.domain import REPO_ROOT, load_domain
     from graphthink.eval import evaluate, make_planner, results, summarize, write_report
     from graphthink.eval.planners import PLANNERS
 
+    if args.n is not None and args.n < 1:
+        return _fail(f"--n {args.n}: must be at least 1 (the number of tasks to evaluate)")
     rows = read_rows(args.dataset)
     if args.n is not None:
-        rows = rows[: max(args.n, 0)]
+        rows = rows[: args.n]
     if not rows:
-        return _fail(f"{args.dataset}: no tasks")
+        return _fail(f"{args.dataset}: the dataset holds no tasks")
     names, err = _names(args.planner, PLANNERS, "planner")
     if err:
         return _fail(err)
@@ -83,6 +86,7 @@ def run(args: argparse.Namespace) -> int:
     missing = sorted({r.task_type for r in rows} - set(domain.task_by_name))
     if missing:
         return _fail(f"{domain_path}: no task type {', '.join(missing)}")
+    check_rows(domain, rows, args.dataset)
     opts = {"mode": args.search_mode, "width": args.beam, "backend": args.backend, "model": args.model,
             "strategy": args.strategy, "constrained": args.constrained, "verify": not args.no_verify}
     runs = {}

@@ -27,16 +27,25 @@ def register(subparsers) -> None:
     p.add_argument("--examples", default=None, help="training JSONL for few_shot/rag examples")
     p.add_argument("--retriever", choices=("bm25", "embedding"), default="bm25", help="rag retrieval")
     p.add_argument("--json", action="store_true",
-                   help="print one JSON object {plan, valid, errors, iterations, seconds}")
+                   help="print one JSON object {plan, checks: {graph, objects, state, goal}, task, goal_unmet, "
+                        "errors, iterations, seconds}")
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from graphthink.domain import load_domain
+    from graphthink.instructions import MAX_INSTRUCTION_CHARS, check_plan
     from graphthink.planner import Planner, load_examples, load_objects, make_backend
 
     if args.max_iterations < 1:
         print("graphthink plan: error: --max-iterations must be at least 1", file=sys.stderr)
+        return 2
+    if not args.instruction.strip() or len(args.instruction) > MAX_INSTRUCTION_CHARS:
+        print(f"graphthink plan: error: --instruction must be 1 to {MAX_INSTRUCTION_CHARS:,} characters "
+              f"(got {len(args.instruction.strip()):,})", file=sys.stderr)
+        return 2
+    if not 1 <= args.max_new_tokens <= MAX_NEW_TOKENS:
+        print(f"graphthink plan: error: --max-new-tokens must be 1 to {MAX_NEW_TOKENS}", file=sys.stderr)
         return 2
     domain = load_domain(args.domain)
     env = load_objects(domain, args.objects)
@@ -46,17 +55,36 @@ def run(args: argparse.Namespace) -> int:
                       verify=not args.no_verify, max_iterations=args.max_iterations,
                       max_new_tokens=args.max_new_tokens, examples=examples, retriever=args.retriever)
     result = planner.plan(args.instruction, env)
+    checks = check_plan(domain, args.instruction, env, result.plan)
+    code = 0 if checks.passed else 1
     if args.json:
-        print(json.dumps(result.to_json()))
-        return 0 if result.valid else 1
+        print(json.dumps({"plan": [s.text() for s in result.plan], **checks.to_json(domain),
+                          "errors": [e.to_dict() for e in result.errors], "iterations": result.iterations,
+                          "seconds": round(result.seconds, 3)}))
+        return code
     print("plan:")
     for i, step in enumerate(result.plan, 1):
         print(f"  {i}. {step.text()}")
     if not result.plan:
         print("  (no steps)")
-    status = "valid" if result.valid else ("graph-valid, state errors" if result.graph_ok else "INVALID")
-    print(f"verification: {status}")
+    print("checks:")
+    print(f"  graph:   {_word(checks.graph)} (subtasks, arguments, task-graph transitions)")
+    print(f"  objects: {_word(checks.objects)} (every argument is a scene object of its meta-class)")
+    print(f"  state:   {_word(checks.state)} (every precondition holds when its step runs)")
+    if checks.task is None:
+        print(f"  goal:    not checked (the instruction matches no task template of domain {domain.name})")
+    else:
+        goal = ", ".join(checks.task.goal_text(domain))
+        detail = f"; not holding: {', '.join(checks.goal_unmet)}" if checks.goal_unmet else ""
+        print(f"  goal:    {checks.goal.replace('_', ' ')} ({checks.task.task}: {goal}{detail})")
     for err in result.errors:
         print(f"  - [{err.kind}] {err.feedback()}")
     print(f"iterations: {result.iterations}, seconds: {result.seconds:.2f}")
-    return 0 if result.valid else 1
+    return code
+
+
+MAX_NEW_TOKENS = 4096
+
+
+def _word(ok: bool) -> str:
+    return "passed" if ok else "FAILED"

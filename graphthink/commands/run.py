@@ -65,6 +65,11 @@ def run(args: argparse.Namespace) -> int:
         console.print("graphthink run: error: --max-replans must be >= 0 and --max-subtasks >= 1", style="red")
         return 2
     domain = load_domain(args.domain)
+    if "alfred" not in domain.translations:
+        console.print(f"graphthink run: error: domain '{domain.name}' has no 'translate alfred' block, so the "
+                      "ALFRED world cannot execute its subtasks (use a domain that translates to the alfred "
+                      "target, e.g. domains/alfred.gt)", style="red", soft_wrap=True)
+        return 2
     episode = episode_for(domain, args)
     cfg = replace(ablation(args.ablation), max_subtasks=args.max_subtasks)
     backend = None

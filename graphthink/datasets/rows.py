@@ -6,15 +6,27 @@ import json
 from collections.abc import Iterable
 from pathlib import Path
 
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from compiler.atomic import write_file
+from compiler.ir import Domain
 from graphthink.plan import Step
 from graphthink.search import GoalAtom
 
 
 class DatasetError(ValueError):
     """A dataset file that cannot be read: `path:line: message`."""
+
+
+class GoalSpec(BaseModel):
+    """One goal atom of a row, as GoalAtom.to_json() writes it."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", strict=True)
+
+    predicate: str = Field(min_length=1)
+    args: list[str]
+    count: int = Field(default=1, ge=1)
+    positive: bool = True
 
 
 class Row(BaseModel):
@@ -34,6 +46,13 @@ class Row(BaseModel):
     goal: list[dict]  # GoalAtom.to_json(): predicate, args, count, positive
     horizon: int
     task_args: dict[str, str]
+
+    @field_validator("goal")
+    @classmethod
+    def _goal_atoms_valid(cls, goal: list[dict]) -> list[dict]:
+        for g in goal:
+            GoalSpec.model_validate(g)
+        return goal
 
     def plan_steps(self) -> list[Step]:
         return [Step.parse(s) for s in self.gt_plan]  # type: ignore[misc]
@@ -55,8 +74,12 @@ def read_rows(path: str | Path) -> list[Row]:
     if not path.is_file():
         raise DatasetError(f"{path}: no such dataset file")
     rows = []
-    with path.open(encoding="utf-8") as f:
-        for i, line in enumerate(f, 1):
+    with path.open("rb") as f:
+        for i, raw in enumerate(f, 1):
+            try:
+                line = raw.decode("utf-8")
+            except UnicodeDecodeError:
+                raise DatasetError(f"{path}:{i}: not UTF-8 text (a JSONL dataset was expected)") from None
             if not line.strip():
                 continue
             try:
@@ -65,6 +88,26 @@ def read_rows(path: str | Path) -> list[Row]:
                 msg = str(err).splitlines()[0] if isinstance(err, json.JSONDecodeError) else _first_error(err)
                 raise DatasetError(f"{path}:{i}: {msg}") from None
     return rows
+
+
+def check_rows(domain: Domain, rows: Iterable[Row], path: str | Path) -> None:
+    """Rows must fit `domain`: known task type, goal predicates of the right arity, known plan subtasks."""
+    arity = {p.name: len(p.params) for p in domain.predicates}
+    for i, row in enumerate(rows, 1):
+        where = f"{path}: row {i} ({row.id})"
+        if row.task_type not in domain.task_by_name:
+            raise DatasetError(f"{where}: task type '{row.task_type}' is not in domain {domain.name}")
+        for g in row.goal:
+            name, n = g["predicate"], len(g["args"])
+            if name not in arity:
+                raise DatasetError(f"{where}: goal predicate '{name}' is not in domain {domain.name}")
+            if n != arity[name]:
+                raise DatasetError(f"{where}: goal {name}({', '.join(g['args'])}) has {n} argument(s); "
+                                   f"'{name}' takes {arity[name]}")
+        for step in row.gt_plan:
+            parsed = Step.parse(step)
+            if parsed is None or parsed.action not in domain.subtask_by_name:
+                raise DatasetError(f"{where}: gt_plan step '{step}' is not a subtask of domain {domain.name}")
 
 
 def _first_error(err: Exception) -> str:

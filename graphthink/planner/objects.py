@@ -8,6 +8,8 @@ from pathlib import Path
 
 from compiler.ir import Domain
 
+MAX_OBJECTS_BYTES = 2**20
+
 
 class ObjectsError(ValueError):
     """Bad --objects input (message is one line, with the file name where there is one)."""
@@ -41,9 +43,14 @@ def normalize(domain: Domain, env: Mapping[str, Iterable[str]]) -> dict[str, lis
     bad = [c for c in env if c not in known]
     if bad:
         raise ObjectsError(f"unknown meta-class(es) {', '.join(map(repr, bad))}; the domain has {', '.join(known)}")
-    out = {m.name: [] for m in domain.metaclasses}
+    out: dict[str, list[str]] = {m.name: [] for m in domain.metaclasses}
+    wrong = []
     for c, names in env.items():
         out[c] = [str(n) for n in names]
+        wrong += [f"{n!r} in {c!r}" for n in out[c] if c not in domain.member_classes(n)]
+    if wrong:
+        raise ObjectsError(f"unknown object type(s) {', '.join(wrong[:8])}{' ...' if len(wrong) > 8 else ''}: "
+                           f"not a member of that meta-class of domain {domain.name}")
     return out
 
 
@@ -51,10 +58,14 @@ def load_objects(domain: Domain, spec: str) -> dict[str, list[str]]:
     """`Apple,Knife,CounterTop` or a JSON file: {"obj": [...], "rec": [...]} or a flat list of names."""
     path = Path(spec)
     if spec.endswith(".json") or path.is_file():
+        if path.is_file() and path.stat().st_size > MAX_OBJECTS_BYTES:
+            raise ObjectsError(f"{spec}: larger than {MAX_OBJECTS_BYTES // 2**20} MB (the limit for --objects)")
         try:
             data = json.loads(path.read_text(encoding="utf-8"))
         except OSError as err:
             raise ObjectsError(f"{spec}: cannot read ({err.strerror})") from None
+        except UnicodeDecodeError:
+            raise ObjectsError(f"{spec}: not UTF-8 text (a JSON file of object names was expected)") from None
         except json.JSONDecodeError as err:
             raise ObjectsError(f"{spec}:{err.lineno}:{err.colno}: invalid JSON: {err.msg}") from None
         if isinstance(data, list) and all(isinstance(n, str) for n in data):

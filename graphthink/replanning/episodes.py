@@ -6,7 +6,7 @@ import argparse
 from dataclasses import replace
 
 from compiler.ir import Domain
-from graphthink.datasets.rows import Row, read_rows
+from graphthink.datasets.rows import Row, check_rows, read_rows
 from graphthink.envs.alfred import AlfredWorld, PerceptionNoise
 from graphthink.loop import Episode
 from graphthink.plan import Step
@@ -62,6 +62,7 @@ def episode_for(domain: Domain, args: argparse.Namespace) -> Episode:
         rows = [r for r in read_rows(args.dataset) if r.id == args.task]
         if not rows:
             raise ValueError(f"{args.dataset}: no task with id '{args.task}'")
+        check_rows(domain, rows, args.dataset)
         episode = from_row(rows[0], parse_noise(args.noise, rows[0].seed))
     else:
         from graphthink.replanning.mismatch import CATEGORIES, find_task
