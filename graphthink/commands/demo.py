@@ -72,4 +72,4 @@ def run(args: argparse.Namespace) -> int:
     printer.outcome(trace)
     if args.trace is not None:
         _write_json(args.trace, trace.to_json())
-    return 0
+    return 0 if trace.success else 1

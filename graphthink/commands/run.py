@@ -25,7 +25,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     what = p.add_mutually_exclusive_group(required=True)
     what.add_argument("--task", help="task id: a row of --dataset, else a task of the replanning benchmark set "
                                      "(graphthink.replanning.mismatch, e.g. hidden-FloorPlan3-0-...)")
-    what.add_argument("--instruction", help="free instruction, planned by --planner llm (no goal check)")
+    what.add_argument("--instruction", help="free instruction, planned by --planner llm; its goal is checked when "
+                                            "it matches one of the domain's task templates")
     p.add_argument("--dataset", help="JSONL dataset (graphthink dataset ...) to look --task up in")
     p.add_argument("--floor-plan", default="FloorPlan1", help="floor plan for --instruction (default FloorPlan1)")
     p.add_argument("--seed", type=int, default=0, help="object placement seed for --instruction (default 0)")
@@ -61,6 +62,12 @@ def run(args: argparse.Namespace) -> int:
     from graphthink.replanning.show import TracePrinter
 
     console = Console(highlight=False)
+    from graphthink.instructions import MAX_INSTRUCTION_CHARS
+
+    if args.instruction is not None and not 1 <= len(args.instruction.strip()) <= MAX_INSTRUCTION_CHARS:
+        console.print(f"graphthink run: error: --instruction must be 1 to {MAX_INSTRUCTION_CHARS:,} characters",
+                      style="red")
+        return 2
     if args.max_replans < 0 or args.max_subtasks < 1:
         console.print("graphthink run: error: --max-replans must be >= 0 and --max-subtasks >= 1", style="red")
         return 2
@@ -85,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
     printer.outcome(trace)
     if args.trace is not None:
         _write_json(args.trace, trace.to_json())
-    return 0 if trace.success else 1
+    return 0 if trace.success and trace.goal_checked else 1  # 0 only when a goal was checked and reached
 
 
 def _write_json(path: Path, data: dict) -> None:

@@ -8,6 +8,7 @@ from dataclasses import replace
 from compiler.ir import Domain
 from graphthink.datasets.rows import Row, check_rows, read_rows
 from graphthink.envs.alfred import AlfredWorld, PerceptionNoise
+from graphthink.instructions import match_task
 from graphthink.loop import Episode
 from graphthink.plan import Step
 from graphthink.search import GoalAtom, beam_plan, make_problem
@@ -45,7 +46,11 @@ def llm_plan(domain: Domain, instruction: str, env_objects: dict, strategy: str,
     from graphthink.planner import Planner, make_backend
 
     planner = Planner(domain, make_backend(model=model), strategy=strategy, constrained=constrained)
-    return tuple(planner.plan(instruction, env_objects).plan)
+    result = planner.plan(instruction, env_objects)
+    if not result.plan:
+        why = "; ".join(e.feedback() for e in result.errors[:2]) or "the model's output held no step"
+        raise ValueError(f"the LLM planner produced no usable plan after {result.iterations} attempt(s): {why}")
+    return tuple(result.plan)
 
 
 def episode_for(domain: Domain, args: argparse.Namespace) -> Episode:
@@ -55,8 +60,10 @@ def episode_for(domain: Domain, args: argparse.Namespace) -> Episode:
             raise ValueError("--instruction has no goal to search for: use --planner llm (the default)")
         world = AlfredWorld.from_floor_plan(args.floor_plan, args.seed)
         env = world.env_objects(domain)
+        match = match_task(domain, args.instruction, env)  # a goal to check, when a task template fits
         plan = llm_plan(domain, args.instruction, env, args.strategy, args.model, args.constrained)
-        return Episode("instruction", args.instruction, args.floor_plan, args.seed, "", {}, plan,
+        task_type, task_args = (match.task, dict(match.args)) if match is not None else ("", {})
+        return Episode("instruction", args.instruction, args.floor_plan, args.seed, task_type, task_args, plan,
                        parse_noise(args.noise, args.seed), "free")
     if args.dataset:
         rows = [r for r in read_rows(args.dataset) if r.id == args.task]

@@ -52,8 +52,8 @@ class TracePrinter:
     def outcome(self, trace: Trace) -> None:
         c = self.console
         if not trace.goal_checked:
-            verdict = "[green]PLAN COMPLETED[/] (free instruction: no goal to check)" if trace.success \
-                else "[red]STOPPED[/]"
+            verdict = ("[yellow]PLAN EXECUTED, GOAL NOT CHECKED[/] (the instruction matches no task template, "
+                       "so there is no goal to check)") if trace.success else "[red]STOPPED[/]"
         else:
             verdict = "[bold green]SUCCESS[/]" if trace.success else "[bold red]FAILURE[/]"
         c.print(f"{verdict}  GC {trace.gc:.2f}  replans {trace.replans}  low-level steps {trace.steps}  "
