@@ -44,6 +44,7 @@ CODES: dict[str, str] = {
     "W701": "subtask unreachable from any start",
     "W702": "subtask cannot lead to completion",
     "W703": "subtask without a translation for a declared target",
+    "W704": "domain without 'init': start nodes are every subtask whose preconditions need nothing",
 }
 
 

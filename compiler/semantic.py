@@ -443,6 +443,12 @@ class Analyzer:
             if s.name not in can_finish:
                 self.warn("W702", f"subtask '{s.name}' cannot lead to completion of any task", decl.span,
                           expected="a path to a subtask that achieves a task goal", found="none")
+        if not sc.init and sc.domain is not None:
+            n = len(domain.start_subtasks)
+            self.warn("W704", f"domain '{domain.name}' has no 'init': nothing is known to hold at the start, so "
+                      f"{n} of {len(domain.subtasks)} subtasks are start nodes", sc.domain.span,
+                      expected="an 'init' line with the facts that hold at the start", found="no 'init'",
+                      suggestion="add e.g. 'init hand_empty'")
         for target in domain.translations:
             for s in domain.subtasks:
                 if s.name not in domain.translations[target]:

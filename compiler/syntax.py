@@ -138,6 +138,11 @@ def _syntax_diagnostic(err: UnexpectedInput, path: str, text: str, index: LineIn
         suggestion = f"keywords are lower case: '{tok.value.lower()}'"
     elif str(tok.value) in RESERVED and "NAME" in err.expected:
         suggestion = f"'{tok.value}' is a reserved word and cannot be used as a name"
+    if not suggestion and "LPAR" in err.expected and tok.start_pos is not None:
+        before = re.search(r"(\w+)\s*$", text[max(0, start + tok.start_pos - 80):start + tok.start_pos])
+        if before and before.group(1) not in RESERVED:
+            suggestion = (f"write '{before.group(1)}()': subtasks, tasks, translations and their steps take "
+                          "parentheses even without parameters (only 'action' lines in a target may omit them)")
     width = max(len(str(tok.value)), 1) if tok.type != "$END" else 1
     return Diagnostic("E001", f"unexpected {found}", ast.Span(path, line, col, line, col + width),
                       expected=expected, found=found, suggestion=suggestion)
