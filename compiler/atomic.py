@@ -87,8 +87,9 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def clean_stale(output: Path) -> list[Path]:
-    """Remove temp dirs of `output` left by dead processes; put back a set-aside previous output."""
+def clean_stale(output: Path, owned: Callable[[Path], bool] | None = None) -> list[Path]:
+    """Remove temp dirs of `output` left by dead processes; put back a set-aside previous output (one that
+    `owned` recognises, when given) if the kill left no output in its place."""
     pattern = re.compile(rf"^\.{re.escape(output.name)}\.(tmp|old)-(\d+)-[0-9a-f]+$")
     removed = []
     if not output.parent.is_dir():
@@ -97,7 +98,7 @@ def clean_stale(output: Path) -> list[Path]:
         m = pattern.match(entry.name)
         if m is None or _alive(int(m.group(2))):
             continue
-        if m.group(1) == "old" and not output.exists() and entry.is_dir():
+        if m.group(1) == "old" and not output.exists() and entry.is_dir() and (owned is None or owned(entry)):
             entry.rename(output)  # killed between the two renames: the previous output comes back
             continue
         shutil.rmtree(entry, ignore_errors=True) if entry.is_dir() else entry.unlink(missing_ok=True)
@@ -127,7 +128,7 @@ def publish_dir(output: str | Path, fill: Callable[[Path], T], owned: Callable[[
     output = Path(output)
     try:
         output.parent.mkdir(parents=True, exist_ok=True)
-        clean_stale(output)
+        clean_stale(output, owned)
     except OSError as err:
         raise OutputError(f"{output}: cannot write ({_reason(err)})") from err
     check_replaceable(output, owned, what)

@@ -29,8 +29,19 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except MemoryError:
+        print(f"graphthink {args.command}: error: out of memory (see the size limits in the docs)", file=sys.stderr)
+        return 1
     except Exception as err:
+        from compiler.atomic import OutputRefused
         from compiler.diagnostics import CompileError
+
+        if isinstance(err, OutputRefused):
+            print(f"graphthink {args.command}: error: {err}", file=sys.stderr)
+            return 2
+        if isinstance(err, OSError) and err.strerror and err.filename:
+            print(f"graphthink {args.command}: error: {err.filename}: {err.strerror}", file=sys.stderr)
+            return 1
 
         if isinstance(err, CompileError):
             print(str(err), file=sys.stderr)

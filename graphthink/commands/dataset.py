@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 NAMES = ("alfred", "long", "novel")
 
@@ -14,8 +15,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("kind", choices=NAMES, help="alfred: ALFRED's 7 task types; long: 17 composed types "
                    "(7-12 subtasks); novel: 10 types with alfred_novel.gt's new skills")
     p.add_argument("--out", required=True, help="output JSONL file (written atomically)")
-    p.add_argument("--split", default="train", choices=("train", "valid_seen", "valid_unseen"),
-                   help="ALFRED split (alfred only): scenes as ALFRED splits them")
+    p.add_argument("--split", default=None, choices=("train", "valid_seen", "valid_unseen"),
+                   help="ALFRED split (alfred only; default train): scenes as ALFRED splits them")
     p.add_argument("--n", type=int, default=None, help="number of tasks (default: 3500 / 820 / 821, long 1396, "
                    "novel 400)")
     p.add_argument("--seed", type=int, default=0, help="generation seed (same seed, same file)")
@@ -27,10 +28,17 @@ def run(args: argparse.Namespace) -> int:
     from graphthink.datasets.generators import DEFAULT_N, Stats, generate, spec_for
     from graphthink.datasets.rows import write_rows
 
-    name = args.split if args.kind == "alfred" else args.kind
+    if args.split is not None and args.kind != "alfred":
+        print(f"graphthink dataset: error: --split applies to 'alfred' only ('{args.kind}' has one fixed scene "
+              "set); drop --split", file=sys.stderr)
+        return 2
+    name = (args.split or "train") if args.kind == "alfred" else args.kind
     n = DEFAULT_N[name] if args.n is None else args.n
     if n < 1:
-        print("graphthink dataset: error: --n must be at least 1", file=sys.stderr)
+        print(f"graphthink dataset: error: --n {n}: must be at least 1", file=sys.stderr)
+        return 2
+    if Path(args.out).is_dir():
+        print(f"graphthink dataset: error: --out {args.out}: is a directory; give a .jsonl file path", file=sys.stderr)
         return 2
     stats = Stats()
     count = write_rows(args.out, generate(spec_for(name), n, args.seed, progress=not args.quiet, stats=stats))

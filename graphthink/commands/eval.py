@@ -54,6 +54,12 @@ def _names(text: str, known: tuple[str, ...] | dict, what: str) -> tuple[list[st
 
 
 def run(args: argparse.Namespace) -> int:
+    from compiler.atomic import check_replaceable
+
+    if args.env == "alfred":
+        from graphthink.eval.report import is_report_dir
+
+        check_replaceable(Path(args.report), is_report_dir, "eval report")  # refuse before any work
     if args.env == "virtualhome":
         return _run_virtualhome(args)
     if args.dataset is None:
