@@ -116,14 +116,14 @@ def check_replaceable(output: Path, owned: Callable[[Path], bool], what: str) ->
         return
     if output.is_symlink() or not output.is_dir():
         raise OutputRefused(f"{output}: exists and is not a directory; refusing to replace it "
-                            f"(choose a new path for the {what})")
+                            f"(choose a new path)")
     if any(output.iterdir()) and not owned(output):
-        raise OutputRefused(f"{output}: exists and is not a {what} (it holds files this tool did not write); "
+        raise OutputRefused(f"{output}: exists and is not {what} (it holds files this tool did not write); "
                             f"refusing to replace it (choose a new or empty directory)")
 
 
 def publish_dir(output: str | Path, fill: Callable[[Path], T], owned: Callable[[Path], bool],
-                what: str = "build") -> T:
+                what: str = "a build") -> T:
     """Fill a staging dir with `fill(staging)` and rename it to `output` (see the module docstring)."""
     output = Path(output)
     try:

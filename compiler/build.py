@@ -117,5 +117,5 @@ def build(domain: Domain, output: Path, force: bool = False) -> BuildResult:
         (staging / "manifest.json").write_text(json.dumps(manifest, indent=1), encoding="utf-8")
         return files
 
-    files = publish_dir(output, fill, is_gtc_build, what="gtc build")
+    files = publish_dir(output, fill, is_gtc_build, what="a gtc build")
     return BuildResult(output, True, sorted([*files, "manifest.json"]))

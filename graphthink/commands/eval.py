@@ -59,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     if args.env == "alfred":
         from graphthink.eval.report import is_report_dir
 
-        check_replaceable(Path(args.report), is_report_dir, "eval report")  # refuse before any work
+        check_replaceable(Path(args.report), is_report_dir, "an eval report")  # refuse before any work
     if args.env == "virtualhome":
         return _run_virtualhome(args)
     if args.dataset is None:

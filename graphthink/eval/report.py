@@ -125,5 +125,5 @@ def write_report(out_dir: str | Path, res: Mapping) -> Path:
         (tmp / "report.md").write_text(markdown(res), encoding="utf-8")
         horizon_figure(res, tmp / "horizon.png")
 
-    publish_dir(out, fill, is_report_dir, what="eval report")
+    publish_dir(out, fill, is_report_dir, what="an eval report")
     return out

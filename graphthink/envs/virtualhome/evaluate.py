@@ -145,7 +145,7 @@ def write_report(out: Path, results: dict[str, list[Judgement]]) -> list[Path]:
         finally:
             plt.close(fig)
 
-    publish_dir(Path(out), fill, is_vh_report, what="VirtualHome report")
+    publish_dir(Path(out), fill, is_vh_report, what="a VirtualHome report")
     return [Path(out) / n for n in ("results.json", "summary.md", "errors.png")]
 
 
