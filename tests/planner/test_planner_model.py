@@ -40,5 +40,8 @@ def test_cli_plan_json():
            "--max-new-tokens", "48", "--json"]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     data = json.loads(proc.stdout)
-    assert set(data) == {"plan", "valid", "errors", "iterations", "seconds"} and data["iterations"] == 1
-    assert proc.returncode == (0 if data["valid"] else 1)
+    assert set(data) == {"plan", "checks", "task", "goal_unmet", "errors", "iterations", "seconds"}
+    assert data["iterations"] == 1 and set(data["checks"]) == {"graph", "objects", "state", "goal"}
+    c = data["checks"]
+    passed = c["graph"] and c["objects"] and c["state"] and c["goal"] != "not_reached"
+    assert proc.returncode == (0 if passed else 1)
