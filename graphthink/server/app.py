@@ -78,8 +78,8 @@ def create_app(backend, model_name: str, config: ServeConfig = ServeConfig()):
 
     @app.get("/health")
     async def health() -> dict:
-        return {"status": "ok", "pending": batcher.pending(), "batches": len(batcher.batches),
-                "largest_batch": max(batcher.batches, default=0)}
+        return {"status": "ok", "pending": batcher.pending(), "batches": batcher.calls,
+                "largest_batch": batcher.largest}
 
     @app.get("/v1/models")
     async def models() -> dict:

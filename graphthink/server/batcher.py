@@ -65,7 +65,8 @@ class Batcher:
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="generate")
         self._lock = threading.Lock()
         self._task: asyncio.Task | None = None
-        self.batches: list[int] = []  # sizes of the generation calls made (for /health and the load test)
+        self.calls = 0  # generation calls made (for /health and the load test)
+        self.largest = 0  # the largest batch decoded in one call
 
     def start(self) -> None:
         self._task = asyncio.get_running_loop().create_task(self._run())
@@ -166,8 +167,8 @@ class Batcher:
                 raise GrammarError(f"the grammar cannot be used: {clean_error(err)}") from None
             raise
         rows = list(getattr(self.backend, "last_stats", []) or [])
-        self.batches.append(len(batch))
-        del self.batches[:-1000]
+        self.calls += 1
+        self.largest = max(self.largest, len(batch))
         out = []
         for i, text in enumerate(texts):
             s = rows[i] if i < len(rows) else None

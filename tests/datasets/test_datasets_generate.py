@@ -102,5 +102,5 @@ def test_cli_writes_atomically(tmp_path):
     assert [p.name for p in out.parent.iterdir()] == ["v.jsonl"]  # no temporary left behind
     zero = [*cmd[:-7], "--n", "0", "--out", str(tmp_path / "zero.jsonl")]
     res = subprocess.run(zero, capture_output=True, text=True, timeout=300)
-    assert res.returncode != 0 and "--n must be at least 1" in res.stderr and "Traceback" not in res.stderr
+    assert res.returncode != 0 and "--n 0: must be at least 1" in res.stderr and "Traceback" not in res.stderr
     assert not (tmp_path / "zero.jsonl").exists()
