@@ -18,6 +18,7 @@ ORDER = [
     ("grpo.md", "GRPO training on this CPU (issue 5): graphthink train"),
     ("replan.md", "Scene graph and event-driven replanning (issue 6): bench/replan.py"),
     ("virtualhome.md", "VirtualHome (issue 7)"),
+    ("serve.md", "graphthink serve under load (issue 11): bench/serve.py"),
 ]
 
 HEADER = """# Benchmarks
