@@ -62,13 +62,13 @@ def cmd_compile(args: argparse.Namespace) -> int:
     from compiler.atomic import check_replaceable
     from compiler.build import build, is_gtc_build, is_up_to_date
 
-    check_replaceable(Path(args.output), is_gtc_build, "a gtc build")  # refuse before doing any work
     if not args.force and is_up_to_date(Path(args.output), args.file):
         if args.format == "json":
             print(json.dumps({"output": str(args.output), "rebuilt": False}))
         else:
             print(f"up to date: {args.file} -> {args.output}/ (sources unchanged; --force rebuilds)")
         return EXIT_OK
+    check_replaceable(Path(args.output), is_gtc_build, "a gtc build")  # refuse before doing any work
     domain, code = _compile_or_report(args.file, args.format)
     if domain is None:
         return code
