@@ -252,3 +252,11 @@ def test_real_process_exit_codes(work: Path, argv, code, fragment):
     before = snapshot(work)
     assert_clear(spawn("compiler.cli", argv, work), code, fragment)
     assert changed(before, snapshot(work)) == []
+
+
+def test_an_up_to_date_build_with_a_user_file_is_left_as_it_is(work: Path, gtc):
+    assert gtc("compile", "domains/alfred.gt", "-o", "b").code == 0
+    (work / "b" / "mine.txt").write_text("keep me", encoding="utf-8")
+    before = snapshot(work)
+    assert_clear(gtc("compile", "domains/alfred.gt", "-o", "b"), 0, "up to date")  # nothing to write
+    assert changed(before, snapshot(work)) == []
