@@ -3,19 +3,30 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
+from compiler.atomic import write_file
+from compiler.ir import Domain
 from graphthink.plan import Step
 from graphthink.search import GoalAtom
 
 
 class DatasetError(ValueError):
     """A dataset file that cannot be read: `path:line: message`."""
+
+
+class GoalSpec(BaseModel):
+    """One goal atom of a row, as GoalAtom.to_json() writes it."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", strict=True)
+
+    predicate: str = Field(min_length=1)
+    args: list[str]
+    count: int = Field(default=1, ge=1)
+    positive: bool = True
 
 
 class Row(BaseModel):
@@ -36,6 +47,13 @@ class Row(BaseModel):
     horizon: int
     task_args: dict[str, str]
 
+    @field_validator("goal")
+    @classmethod
+    def _goal_atoms_valid(cls, goal: list[dict]) -> list[dict]:
+        for g in goal:
+            GoalSpec.model_validate(g)
+        return goal
+
     def plan_steps(self) -> list[Step]:
         return [Step.parse(s) for s in self.gt_plan]  # type: ignore[misc]
 
@@ -45,21 +63,9 @@ class Row(BaseModel):
 
 def write_rows(path: str | Path, rows: Iterable[Row]) -> int:
     """Write rows as JSONL through a temporary file renamed into place; returns the number written."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    n = 0
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            for row in rows:
-                f.write(row.model_dump_json() + "\n")
-                n += 1
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return n
+    lines = [row.model_dump_json() + "\n" for row in rows]
+    write_file(path, "".join(lines))
+    return len(lines)
 
 
 def read_rows(path: str | Path) -> list[Row]:
@@ -68,8 +74,12 @@ def read_rows(path: str | Path) -> list[Row]:
     if not path.is_file():
         raise DatasetError(f"{path}: no such dataset file")
     rows = []
-    with path.open(encoding="utf-8") as f:
-        for i, line in enumerate(f, 1):
+    with path.open("rb") as f:
+        for i, raw in enumerate(f, 1):
+            try:
+                line = raw.decode("utf-8")
+            except UnicodeDecodeError:
+                raise DatasetError(f"{path}:{i}: not UTF-8 text (a JSONL dataset was expected)") from None
             if not line.strip():
                 continue
             try:
@@ -78,6 +88,26 @@ def read_rows(path: str | Path) -> list[Row]:
                 msg = str(err).splitlines()[0] if isinstance(err, json.JSONDecodeError) else _first_error(err)
                 raise DatasetError(f"{path}:{i}: {msg}") from None
     return rows
+
+
+def check_rows(domain: Domain, rows: Iterable[Row], path: str | Path) -> None:
+    """Rows must fit `domain`: known task type, goal predicates of the right arity, known plan subtasks."""
+    arity = {p.name: len(p.params) for p in domain.predicates}
+    for i, row in enumerate(rows, 1):
+        where = f"{path}: row {i} ({row.id})"
+        if row.task_type not in domain.task_by_name:
+            raise DatasetError(f"{where}: task type '{row.task_type}' is not in domain {domain.name}")
+        for g in row.goal:
+            name, n = g["predicate"], len(g["args"])
+            if name not in arity:
+                raise DatasetError(f"{where}: goal predicate '{name}' is not in domain {domain.name}")
+            if n != arity[name]:
+                raise DatasetError(f"{where}: goal {name}({', '.join(g['args'])}) has {n} argument(s); "
+                                   f"'{name}' takes {arity[name]}")
+        for step in row.gt_plan:
+            parsed = Step.parse(step)
+            if parsed is None or parsed.action not in domain.subtask_by_name:
+                raise DatasetError(f"{where}: gt_plan step '{step}' is not a subtask of domain {domain.name}")
 
 
 def _first_error(err: Exception) -> str:
