@@ -172,7 +172,8 @@ class Analyzer:
                                expected=f"a member of {'|'.join(prm.classes)}", found=prm.default,
                                suggestion=did_you_mean(prm.default, members))
 
-    def check_literal(self, lit: ast.Literal, params: dict[str, ast.Param], where: str) -> None:
+    def check_literal(self, lit: ast.Literal, params: dict[str, ast.Param], where: str, effect: bool = False) -> None:
+        """`effect`: the literal is an effect, so a negative one may name `_` (`not in(o, _)`: o is in nothing)."""
         pred = self.scope.predicates.get(lit.predicate)
         if pred is None:
             params = f"({', '.join(chr(120 + i) for i in range(len(lit.args)))})" if lit.args else ""
@@ -186,12 +187,14 @@ class Analyzer:
                        expected=f"{lit.predicate}({', '.join(pred.params)})",
                        found=f"{lit.predicate}({', '.join(t.text() for t in lit.args)})")
         for term in lit.args:
-            self.check_term(term, params, where)
+            self.check_term(term, params, where, wildcard=effect and not lit.positive)
 
     def check_term(self, term: ast.Term, params: dict[str, ast.Param], where: str, wildcard: bool = False) -> None:
         if term.is_wildcard:
             if not wildcard:
-                self.error("E104", f"'_' is only allowed in critical subtasks, not in {where}", term.span)
+                self.error("E104", f"'_' is only allowed in critical subtasks and negative effects, not in {where}",
+                           term.span, expected="a parameter or a meta-class member", found="_",
+                           suggestion="'_' may stand in 'critical' steps and in 'not' effects (not in(o, _))")
             return
         if term.suffix and term.name not in params:
             self.error("E104", f"derived name '{term.text()}' needs a parameter before '+'", term.span,
@@ -238,7 +241,7 @@ class Analyzer:
             for lit in sub.pre:
                 self.check_literal(lit, params, f"the preconditions of '{sub.name}'")
             for lit in sub.post:
-                self.check_literal(lit, params, f"the effects of '{sub.name}'")
+                self.check_literal(lit, params, f"the effects of '{sub.name}'", effect=True)
             self.check_template(sub.template, params, sub.span, f"subtask '{sub.name}'")
             self.check_contradictions(sub)
         for lit in self.scope.init:

@@ -51,10 +51,15 @@ class Universe:
         return frozenset().union(*(self.classes.get(c, frozenset()) for c in class_names))
 
 
+def covers(effect: Literal, lit: Literal) -> bool:
+    """Does `effect` speak of `lit`'s atom? A wildcard argument (`not in(o, _)`) stands for any value."""
+    return (effect.predicate == lit.predicate and len(effect.args) == len(lit.args)
+            and all(e.kind == "any" or e == a for e, a in zip(effect.args, lit.args, strict=True)))
+
+
 def post_state(sub: Subtask) -> tuple[Literal, ...]:
     """p's effects plus the preconditions p leaves unchanged (the frame)."""
-    changed = {(lit.predicate, lit.args) for lit in sub.post}
-    carried = tuple(lit for lit in sub.pre if (lit.predicate, lit.args) not in changed)
+    carried = tuple(lit for lit in sub.pre if not any(covers(e, lit) for e in sub.post))
     return tuple(sub.post) + carried
 
 
@@ -155,8 +160,10 @@ class Transition:
 
 
 def _same_atom(u: Unifier, lit: Literal, s: Literal) -> bool:
+    """Is q's `lit` the atom of p's `s` under `u`? A wildcard in `s` (`not in(o, _)`) matches any argument."""
     return (lit.predicate == s.predicate and len(lit.args) == len(s.args)
-            and all(u.same(_key("q", a), _key("p", b)) for a, b in zip(lit.args, s.args, strict=False)))
+            and all(b.kind == "any" or u.same(_key("q", a), _key("p", b))
+                    for a, b in zip(lit.args, s.args, strict=False)))
 
 
 def _conflict(universe: Universe, u: Unifier, lit: Literal, s: Literal) -> bool:
@@ -209,7 +216,8 @@ def compatibility(universe: Universe, p: Subtask, q: Subtask, max_leaves: int = 
         for si in options[i]:
             trial = u.copy()
             pairs = zip(lit.args, state[si].args, strict=False)
-            if all(trial.union(_key("q", a), _key("p", b)) for a, b in pairs) and not violations(trial):
+            if all(b.kind == "any" or trial.union(_key("q", a), _key("p", b)) for a, b in pairs) \
+                    and not violations(trial):
                 search(i + 1, trial, (*chosen, si))
         search(i + 1, u, (*chosen, None))
 

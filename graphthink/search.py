@@ -21,7 +21,7 @@ from functools import cached_property
 
 from compiler.ir import Domain, Literal, Subtask
 from graphthink.plan import Step
-from graphthink.semantics import EnvObjects, initial_state
+from graphthink.semantics import WILDCARD, EnvObjects, initial_state, instance_atoms, take_out
 
 Atom = tuple[str, ...]
 UNREACHABLE = 10**6
@@ -150,12 +150,15 @@ class SearchProblem:
 
     def apply(self, state: State, s: GroundStep) -> State:
         counts = dict(state[0])
+        for a in s.delete:
+            if WILDCARD in a[1:]:
+                take_out(counts, a)
+            else:
+                counts.pop(a, None)
         for a in s.add:
             if a in self.atoms:
                 counts[a] = min(counts.get(a, 0) + 1, self.caps.get(a, 1))
-        for a in s.delete:
-            counts.pop(a, None)
-        return tuple(sorted(counts.items())), s.step.action
+        return tuple(sorted((a, c) for a, c in counts.items() if c > 0)), s.step.action
 
     @cached_property
     def achievers(self) -> dict[Atom, tuple[GroundStep, ...]]:
@@ -222,7 +225,10 @@ def make_problem(domain: Domain, env_objects: EnvObjects, goal: Sequence[GoalAto
         steps = [s for s in steps if allowed(s.step)]
     steps, atoms = relevant(steps, goal)
     caps = {g.atom: g.count for g in goal if g.positive}
-    init = initial_state(domain, env_objects, init_extra).counts()
+    instances = instance_atoms((g.atom, g.count, g.positive) for g in goal)
+    for a in instances:
+        caps[a] = caps.get(a, 1) + 1
+    init = initial_state(domain, env_objects, (*init_extra, *instances)).counts()
     start = tuple(sorted((a, min(c, caps.get(a, 1))) for a, c in init.items() if a in atoms)), ""
     return SearchProblem(domain, tuple(steps), atoms, tuple(goal), caps, start)
 

@@ -4,6 +4,11 @@ Plan steps name object types (`PutObject(Apple, CounterTop)`); a `spec` paramete
 omitted (`HeatObject(Potato)` means `HeatObject(Potato, Microwave)`). A state maps ground atoms
 (`("in", "Apple", "CounterTop")`) to a count, so `in(o, r) * 2` goals can be checked at the type level.
 The initial state is the domain's `init` plus `exists(o)` for every non-derived object in the scene.
+
+Effects delete first, then add. A negative effect with a wildcard (`not in(o, _)`: the picked-up object is in
+nothing any more) takes one instance of `o` out of wherever the plan put one, unless the plan has placed fewer
+instances of `o` than are known to exist (`exists(o)` counts them; a counted goal `in(o, r) * 2` says there are
+two), in which case the agent may take one that is still unplaced.
 """
 
 from __future__ import annotations
@@ -95,12 +100,57 @@ def unmet(state: State, lits: Iterable[Literal], values: dict[str, str]) -> list
     return out
 
 
+WILDCARD = "_"
+
+
+def matches(pattern: Atom, atom: Atom) -> bool:
+    """Does a ground atom fit a pattern whose `_` arguments stand for anything?"""
+    return len(pattern) == len(atom) and all(p in (WILDCARD, a) for p, a in zip(pattern, atom, strict=True))
+
+
+def take_out(counts: dict[Atom, int], pattern: Atom) -> None:
+    """Apply a wildcard delete (`("in", "Mug", "_")`) to atom counts, in place (see the module docstring)."""
+    hits = [a for a, c in counts.items() if c > 0 and matches(pattern, a)]
+    subject = next((x for x in pattern[1:] if x != WILDCARD), None)
+    known = max(1, counts.get(("exists", subject), 0)) if subject is not None else 1
+    if sum(counts[a] for a in hits) < known:
+        return
+    for a in hits:
+        counts[a] -= 1
+
+
+def effect(counts: dict[Atom, int], post: Iterable[Literal], values: Mapping[str, str],
+           cap: Mapping[Atom, int] | None = None) -> None:
+    """Apply effects to atom counts in place: deletes (wildcard ones through `take_out`), then adds
+    (`cap`: the most an atom may count)."""
+    lits = list(post)
+    for lit in lits:
+        if not lit.positive:
+            atom = lit.ground(values)
+            if WILDCARD in atom[1:]:
+                take_out(counts, atom)
+            else:
+                counts[atom] = 0
+    for lit in lits:
+        if lit.positive:
+            atom = lit.ground(values)
+            counts[atom] = counts.get(atom, 0) + 1 if cap is None else min(counts.get(atom, 0) + 1, cap.get(atom, 1))
+
+
 def apply(state: State, binding: Binding) -> State:
     counts = state.counts()
-    for lit in binding.subtask.post:
-        atom = lit.ground(binding.values)
-        counts[atom] = counts.get(atom, 0) + 1 if lit.positive else 0
+    effect(counts, binding.subtask.post, binding.values)
     return State.of(counts)
+
+
+def instance_atoms(goal: Iterable[tuple[Atom, int, bool]]) -> list[Atom]:
+    """Extra `exists(o)` atoms for a goal's counted literals: `in(o, r) * 2` means the scene has two `o`s.
+    `goal` yields (atom, count, positive); pass the result as `initial_state(..., extra=...)`."""
+    out: list[Atom] = []
+    for atom, count, positive in goal:
+        if positive and count > 1 and len(atom) > 1:
+            out += [("exists", atom[1])] * (count - 1)
+    return out
 
 
 def goal_unmet(domain: Domain, task_name: str, task_args: Mapping[str, str], state: State) -> list[Literal]:

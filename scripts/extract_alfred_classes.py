@@ -78,6 +78,10 @@ def main() -> None:
         "movable": movable,
         "receptacles": receptacles,
         "spec": sorted({x for v in spec_targets.values() for x in v}),
+        # What Heat/Cool/CleanObject take: ALFRED's VAL_ACTION_OBJECTS, movable receptacles (Mug, Pan, ...) included.
+        "heatable": actions["Heatable"],
+        "coolable": actions["Coolable"],
+        "cleanable": actions["Cleanable"],
         "spec_targets": spec_targets,
         "openable": sorted(c["OPENABLE_CLASS_LIST"]),
         "affordances": actions,

@@ -10,7 +10,7 @@ from graphthink.envs.alfred import ACTIONS, AlfredWorld
 from graphthink.executor import ExecutionResult, Executor
 from graphthink.plan import Step
 from graphthink.search import GoalAtom
-from graphthink.semantics import EnvObjects, apply, bind, initial_state, unmet
+from graphthink.semantics import EnvObjects, apply, bind, initial_state, instance_atoms, unmet
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,7 @@ class SemanticCheck:
 def run_in_semantics(domain: Domain, env_objects: EnvObjects, steps: Sequence[Step],
                      goal: Sequence[GoalAtom]) -> SemanticCheck:
     """Progress the type-level state through the plan; success when every step applies and the goal holds."""
-    state = initial_state(domain, env_objects)
+    state = initial_state(domain, env_objects, instance_atoms((g.atom, g.count, g.positive) for g in goal))
     for i, step in enumerate(steps):
         b = bind(domain, step)
         if isinstance(b, str) or unmet(state, b.subtask.pre, b.values):

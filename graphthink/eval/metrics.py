@@ -17,7 +17,8 @@ from graphthink.datasets.rows import Row
 from graphthink.datasets.world_check import run_in_semantics, run_in_world
 from graphthink.plan import Step
 from graphthink.search import GoalAtom
-from graphthink.semantics import Binding, EnvObjects, State, apply, bind, canonical, initial_state, unmet
+from graphthink.semantics import (Binding, EnvObjects, State, apply, bind, canonical, initial_state, instance_atoms,
+                                  unmet)
 
 Affords = Callable[[Step], bool]
 
@@ -78,7 +79,7 @@ def _replay(domain: Domain, env_objects: EnvObjects, steps: Sequence[Step], goal
     bindings = [bind(domain, s) for s in steps]
     adds = [frozenset(lit.ground(b.values) for lit in b.subtask.post if lit.positive)
             if not isinstance(b, str) else frozenset() for b in bindings]
-    counts = initial_state(domain, env_objects).counts()
+    counts = initial_state(domain, env_objects, instance_atoms((g.atom, g.count, g.positive) for g in goal)).counts()
     missing, wrong = 0, set()
     prev = None
     for i, b in enumerate(bindings):

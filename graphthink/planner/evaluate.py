@@ -26,13 +26,14 @@ from graphthink.planner.backends import Backend
 from graphthink.planner.core import Planner, PlanResult
 from graphthink.planner.prompting import load_examples
 from graphthink.planner.verify import Verification
-from graphthink.semantics import apply, bind, canonical, goal_unmet, initial_state
+from graphthink.semantics import apply, bind, canonical, goal_unmet, initial_state, instance_atoms
 
 
 def reaches_goal(domain: Domain, row: dict, steps: list[Step]) -> bool:
     if row.get("task_type") not in domain.task_by_name:
         return False
-    state = initial_state(domain, row["env_objects"])
+    goal = [((g["predicate"], *g["args"]), g.get("count", 1), g.get("positive", True)) for g in row.get("goal", ())]
+    state = initial_state(domain, row["env_objects"], instance_atoms(goal))
     for step in steps:
         b = bind(domain, step)
         if isinstance(b, str):
