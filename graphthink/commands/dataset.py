@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+from types import FrameType
 
 NAMES = ("alfred", "long", "novel")
 
@@ -23,6 +25,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(run=run)
 
 
+def _interrupt(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
+
+
 def run(args: argparse.Namespace) -> int:
     from graphthink.datasets.generators import DEFAULT_N, Stats, generate, spec_for
     from graphthink.datasets.rows import write_rows
@@ -33,6 +39,7 @@ def run(args: argparse.Namespace) -> int:
         print("graphthink dataset: error: --n must be at least 1", file=sys.stderr)
         return 2
     stats = Stats()
+    signal.signal(signal.SIGTERM, _interrupt)  # as Ctrl-C: the partial temporary file is removed
     count = write_rows(args.out, generate(spec_for(name), n, args.seed, progress=not args.quiet, stats=stats))
     rejected = ", ".join(f"{k}: {v}" for k, v in sorted(stats.rejected.items())) or "none"
     print(f"wrote {count} tasks to {args.out} (candidates rejected: {rejected})")

@@ -75,6 +75,38 @@ def sample_args(task: TaskType, sc: Scene, counts: Mapping[str, int], rng: rando
     return values
 
 
+def count_args(task: TaskType, sc: Scene, counts: Mapping[str, int], limit: int) -> int:
+    """How many distinct bindings `sample_args` could return in this scene (counted up to `limit`)."""
+    pools = []
+    for prm in task.params:
+        pool = sorted({n for c in prm.classes for n in sc.env_objects.get(c, ())})
+        pools.append([prm.default] if prm.default is not None and prm.default in pool else pool)
+    found = 0
+
+    def walk(i: int, values: dict[str, str]) -> None:
+        nonlocal found
+        if found >= limit:
+            return
+        if i == len(pools):
+            found += 1
+            return
+        name = task.params[i].name
+        used = {_base(sc, v) for v in values.values()}
+        for value in pools[i]:
+            if _base(sc, value) in used:
+                continue
+            values[name] = value
+            if _consistent(task, values, sc, counts):
+                walk(i + 1, values)
+            del values[name]
+            if found >= limit:
+                return
+
+    if limit > 0:
+        walk(0, {})
+    return found
+
+
 def _base(sc: Scene, name: str) -> str:
     """`TomatoSliced` -> `Tomato`: a task never uses an object and its own slices in two roles."""
     for suffix in sc.domain.derived_suffixes:

@@ -58,7 +58,8 @@ from graphthink.envs.alfred.types import (
 
 KNIVES = ("Knife", "ButterKnife")
 BASINS = ("SinkBasin", "BathtubBasin")
-_COUNT_WEIGHTS = (0.45, 0.35, 0.20)  # 1, 2 or 3 instances of a present type
+INSTANCE_COUNTS = (1, 2, 3)  # how many instances of a present type a placement draws
+_COUNT_WEIGHTS = (0.45, 0.35, 0.20)
 
 
 @dataclass(frozen=True)
@@ -130,7 +131,7 @@ class AlfredWorld:
             hosts = [r.id for r in self.plan.receptacles if c.can_contain(r.type, t)]
             if not hosts:
                 continue
-            n = rng.choices((1, 2, 3), _COUNT_WEIGHTS)[0]
+            n = rng.choices(INSTANCE_COUNTS, _COUNT_WEIGHTS)[0]
             for i in range(1, n + 1):
                 self._add(f"{t}|{i}", t, rng.choice(hosts))
 
