@@ -17,8 +17,17 @@ from graphthink.datasets.rows import Row
 from graphthink.datasets.world_check import run_in_semantics, run_in_world
 from graphthink.plan import Step
 from graphthink.search import GoalAtom
-from graphthink.semantics import (Binding, EnvObjects, State, apply, bind, canonical, initial_state, instance_atoms,
-                                  unmet)
+from graphthink.semantics import (
+    Binding,
+    EnvObjects,
+    State,
+    apply,
+    bind,
+    canonical,
+    initial_state,
+    instance_atoms,
+    unmet,
+)
 
 Affords = Callable[[Step], bool]
 

@@ -10,7 +10,7 @@ from graphthink.datasets.world_check import run_in_semantics, run_in_world
 from graphthink.envs.alfred import AlfredWorld, classes
 from graphthink.plan import Step
 from graphthink.planner.verify import verify_steps
-from graphthink.search import ground_goal, graph_valid
+from graphthink.search import graph_valid, ground_goal
 
 FLOOR_PLAN, SEED = "FloorPlan1", 0
 CASES = [  # (task type, treatment subtask, container, appliance, meta-class, ALFRED list)
