@@ -21,7 +21,7 @@ from functools import cached_property
 
 from compiler.ir import Domain, Literal, Subtask
 from graphthink.plan import Step
-from graphthink.semantics import WILDCARD, EnvObjects, initial_state, instance_atoms, take_out
+from graphthink.semantics import WILDCARD, EnvObjects, class_members, initial_state, instance_atoms, take_out
 
 Atom = tuple[str, ...]
 UNREACHABLE = 10**6
@@ -64,7 +64,7 @@ class GroundStep:
 
 
 def _candidates(domain: Domain, env_objects: EnvObjects, classes: Sequence[str], prefer: Sequence[str]) -> list[str]:
-    names = {n for c in classes for n in env_objects.get(c, ())}
+    names = class_members(domain, env_objects, classes)
     rank = {n: i for i, n in enumerate(prefer)}
     return sorted(names, key=lambda n: (rank.get(n, len(rank)), n))
 

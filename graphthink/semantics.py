@@ -38,6 +38,16 @@ class State:
         return self.counts().get(atom, 0) >= count
 
 
+def class_members(domain: Domain, env_objects: EnvObjects, classes: Iterable[str]) -> set[str]:
+    """The scene's objects that belong to any of `classes`: listed under one of them, or listed under any
+    meta-class and a member of one of them in the domain (a scene listed as {"obj": [...], "mov": ["Mug"]}
+    still has a heatable Mug)."""
+    wanted = set(classes)
+    listed = {n for c in wanted for n in env_objects.get(c, ())}
+    members = {m for c in wanted if c in domain.metaclass_by_name for m in domain.metaclass_by_name[c].members}
+    return listed | {n for names in env_objects.values() for n in names if n in members}
+
+
 def is_derived(domain: Domain, name: str) -> bool:
     return any(name.endswith(s) and len(name) > len(s) for s in domain.derived_suffixes)
 

@@ -34,9 +34,15 @@ def _think_rule(think: str) -> str:
 
 
 def allowed_objects(domain: Domain, env_objects: Mapping[str, Iterable[str]], sub: Subtask) -> list[list[str]]:
-    """Per parameter of `sub`: the environment objects of its meta-classes (sorted, unique)."""
+    """Per parameter of `sub`: the environment objects of its meta-classes (sorted, unique): listed under one of
+    them, or listed under another class and a member of one of them (a Mug listed as mov is heatable)."""
     env = {c: set(v) for c, v in env_objects.items()}
-    return [sorted(set().union(*(env.get(c, set()) for c in p.classes))) for p in sub.params]
+    present = set().union(*env.values()) if env else set()
+    out = []
+    for p in sub.params:
+        members = {m for c in p.classes if c in domain.metaclass_by_name for m in domain.metaclass_by_name[c].members}
+        out.append(sorted(set().union(*(env.get(c, set()) for c in p.classes)) | (present & members)))
+    return out
 
 
 def _usable(domain: Domain, env_objects: Mapping[str, Iterable[str]]) -> dict[str, list[list[str]]]:

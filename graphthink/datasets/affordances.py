@@ -12,6 +12,7 @@ from functools import cache
 
 from graphthink.envs.alfred.data import Classes, classes
 from graphthink.envs.alfred.thor import THOR_PROPERTIES
+from graphthink.envs.alfred.world import KNIVES
 from graphthink.plan import Step
 
 SPEC_TARGETS = {"HeatObject": ("Microwave",), "CoolObject": ("Fridge",), "CleanObject": ("SinkBasin", "BathtubBasin"),
@@ -34,7 +35,7 @@ class Affordances:
             "PickupObject": lambda: o in c.pickupable or o in c.movable,
             "PutObject": lambda: c.can_contain(args[1], o),
             "PutPickObject": lambda: c.can_contain(args[1], o),
-            "SliceObject": lambda: o in c.sliceable,
+            "SliceObject": lambda: o in c.sliceable and (len(args) < 2 or args[1] in KNIVES),
             "HeatObject": lambda: o in c.heatable and args[1] in SPEC_TARGETS[a],
             "CoolObject": lambda: o in c.coolable and args[1] in SPEC_TARGETS[a],
             "CleanObject": lambda: o in c.cleanable and args[1] in SPEC_TARGETS[a],

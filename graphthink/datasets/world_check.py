@@ -49,9 +49,11 @@ class SemanticCheck:
 
 
 def run_in_semantics(domain: Domain, env_objects: EnvObjects, steps: Sequence[Step],
-                     goal: Sequence[GoalAtom]) -> SemanticCheck:
-    """Progress the type-level state through the plan; success when every step applies and the goal holds."""
-    state = initial_state(domain, env_objects, instance_atoms((g.atom, g.count, g.positive) for g in goal))
+                     goal: Sequence[GoalAtom], extra: Sequence[tuple[str, ...]] = ()) -> SemanticCheck:
+    """Progress the type-level state through the plan; success when every step applies and the goal holds
+    (`extra`: atoms the initial state also has, e.g. where the scene's objects stand)."""
+    instances = [a for a in instance_atoms((g.atom, g.count, g.positive) for g in goal) if a not in extra]
+    state = initial_state(domain, env_objects, (*instances, *extra))
     for i, step in enumerate(steps):
         b = bind(domain, step)
         if isinstance(b, str) or unmet(state, b.subtask.pre, b.values):

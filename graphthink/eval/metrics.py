@@ -24,6 +24,7 @@ from graphthink.semantics import (
     apply,
     bind,
     canonical,
+    class_members,
     initial_state,
     instance_atoms,
     unmet,
@@ -40,15 +41,15 @@ def graph_ok(domain: Domain, steps: Sequence[Step], env_objects: EnvObjects) -> 
         return False
     for s in steps:
         b = bind(domain, s)
-        if isinstance(b, str) or not _objects_present(b, env_objects):
+        if isinstance(b, str) or not _objects_present(domain, b, env_objects):
             return False
     if steps[0].action not in domain.start_subtasks:
         return False
     return all((a.action, b.action) in domain.edge_set for a, b in itertools.pairwise(steps))
 
 
-def _objects_present(b: Binding, env_objects: EnvObjects) -> bool:
-    return all(b.values[p.name] in {n for c in p.classes for n in env_objects.get(c, ())} for p in b.subtask.params)
+def _objects_present(domain: Domain, b: Binding, env_objects: EnvObjects) -> bool:
+    return all(b.values[p.name] in class_members(domain, env_objects, p.classes) for p in b.subtask.params)
 
 
 @dataclass(frozen=True)
@@ -128,7 +129,8 @@ def fidelity(domain: Domain, env_objects: EnvObjects, steps: Sequence[Step], gt:
     affordance = 0
     for s in steps:
         b = bind(domain, s)
-        if isinstance(b, str) or not _objects_present(b, env_objects) or (affords is not None and not affords(s)):
+        if (isinstance(b, str) or not _objects_present(domain, b, env_objects)
+                or (affords is not None and not affords(s))):
             affordance += 1
     base = _replay(domain, env_objects, steps, goal)
     additional = 0

@@ -24,6 +24,7 @@ from compiler.backends.prompt import (
 )
 from compiler.ir import Domain
 from graphthink.plan import Step, format_answer
+from graphthink.semantics import class_members
 
 MAX_PREVIOUS_CHARS = 1500
 MAX_FEEDBACK = 5
@@ -146,7 +147,10 @@ class PromptBuilder:
         return ctx
 
     def build(self, instruction: str, env_objects: Mapping[str, Sequence[str]]) -> str:
-        objects = {c: list(env_objects.get(c, ())) for c in plan_classes(self.domain)}
+        objects = {}
+        for c in plan_classes(self.domain):  # as listed, then the class's members listed under other classes
+            listed = list(env_objects.get(c, ()))
+            objects[c] = listed + sorted(class_members(self.domain, env_objects, (c,)) - set(listed))
         return render(self.template, objects=objects, instruction=instruction, examples=self._examples(instruction))
 
     def correct(self, base: str, previous: str, feedback: Sequence[str]) -> str:

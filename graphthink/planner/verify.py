@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 from compiler.ir import Domain, Literal
 from graphthink.plan import ParsedCompletion, Step
-from graphthink.semantics import Binding, State, apply, bind, initial_state, unmet
+from graphthink.semantics import Binding, State, apply, bind, class_members, initial_state, unmet
 
 MAX_LISTED = 15
 
@@ -61,8 +61,9 @@ def _listing(names: Iterable[str]) -> str:
     return ", ".join(names[:MAX_LISTED]) + more
 
 
-def env_members(env_objects: Mapping[str, Iterable[str]], classes: Sequence[str]) -> list[str]:
-    return sorted({o for c in classes for o in env_objects.get(c, ())})
+def env_members(domain: Domain, env_objects: Mapping[str, Iterable[str]], classes: Sequence[str]) -> list[str]:
+    """The scene's objects of these meta-classes (see semantics.class_members), sorted."""
+    return sorted(class_members(domain, env_objects, classes))
 
 
 def _gloss(domain: Domain, lit: Literal, values: Mapping[str, str]) -> str:
@@ -115,7 +116,7 @@ def _check_node(domain: Domain, i: int, step: Step, binding: Binding,
     errs = []
     for prm in binding.subtask.params:
         value = binding.values[prm.name]
-        allowed = env_members(env_objects, prm.classes)
+        allowed = env_members(domain, env_objects, prm.classes)
         if value not in allowed:
             cls = "|".join(prm.classes)
             msg = f"{step.text()}: '{value}' is not an object of class {cls} in this scene."

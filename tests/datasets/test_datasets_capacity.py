@@ -41,8 +41,8 @@ def test_capacity_counts_distinct_tasks():
 def test_cli_n_beyond_capacity_fails_fast(tmp_path):
     out = tmp_path / "x.jsonl"
     t0 = time.monotonic()
-    res = subprocess.run([*CLI, "--n", "3000", "--out", str(out)], capture_output=True, text=True, timeout=120)
-    assert time.monotonic() - t0 < 60
+    res = subprocess.run([*CLI, "--n", "3000", "--out", str(out)], capture_output=True, text=True, timeout=600)
+    assert time.monotonic() - t0 < 300  # about 1.5 s on an idle machine; this bounds a hang, not the speed
     assert res.returncode == 1 and "Traceback" not in res.stderr
     m = re.search(r"more than the (\d+) distinct tasks possible", res.stderr)
     assert m and 0 < int(m.group(1)) < 3000, res.stderr

@@ -25,7 +25,7 @@ def random_walk(domain, rng: random.Random, length: int) -> list[Step]:
         options = domain.start_subtasks if node is None else domain.successors[node]
         node = rng.choice(list(options))
         sub = domain.subtask_by_name[node]
-        steps.append(Step(node, tuple(rng.choice(env_members(ENV, p.classes)) for p in sub.params)))
+        steps.append(Step(node, tuple(rng.choice(env_members(domain, ENV, p.classes)) for p in sub.params)))
     return steps
 
 

@@ -47,7 +47,7 @@ def test_state_level_catches_put_without_holding(alfred_domain):
 def test_slices_need_slicing_first(alfred_domain):
     v = verify_steps(alfred_domain, [S("PickupObject(TomatoSliced)")], ENV)
     err = next(e for e in v.errors if e.kind == "precondition")
-    assert "SliceObject(Tomato)" in err.fix
+    assert "SliceObject(Tomato, Knife)" in err.fix
 
 
 def test_arg_count_unknown_action_and_format(alfred_domain):

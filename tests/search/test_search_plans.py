@@ -45,7 +45,7 @@ def test_astar_is_shortest_and_graph_valid(domain, name):
 def test_paper_example_plan(domain):
     plan = [s.text() for s in astar_plan(_problem(domain, GOALS["paper_example"])).plan]
     assert len(plan) == 11  # the paper's Table "long-horizon case": 11 subtasks
-    assert plan.index("PickupObject(Knife)") < plan.index("SliceObject(Tomato)") < plan.index(
+    assert plan.index("PickupObject(Knife)") < plan.index("SliceObject(Tomato, Knife)") < plan.index(
         "PickupObject(TomatoSliced)")
     assert "HeatObject(Potato, Microwave)" in plan and "CleanObject(TomatoSliced, SinkBasin)" in plan
 
