@@ -61,13 +61,14 @@ def test_no_double_pickup_or_double_put(alfred):
 def test_slice_needs_the_knife_in_hand(alfred):
     into_slice = {a for a, b in alfred.edge_set if b == "SliceObject"}
     assert "PickupObject" in into_slice
-    assert not into_slice & {"PutObject", "OpenObject", "PutPickObject"}
+    assert not into_slice & {"PutObject", "PutPickObject"}
     tr = explain(alfred, "PickupObject", "SliceObject")
-    assert tr.edge and tr.binding == {"source.o": "Knife"}
-    for src in ("PutObject", "OpenObject"):
-        tr = explain(alfred, src, "SliceObject")
-        assert not tr.edge
-        assert any(c.literal == "holding(Knife)" and c.status == "violated" for c in tr.checks)
+    assert tr.edge and tr.binding == {"target.k": "source.o"}  # the picked-up object is the knife
+    tr = explain(alfred, "PutObject", "SliceObject")
+    assert not tr.edge
+    assert any(c.literal == "holding(k)" and c.status == "violated" for c in tr.checks)
+    # Opening a door leaves the hand as it was (ALFRED opens with a knife in hand too).
+    assert explain(alfred, "OpenObject", "SliceObject").origin == "allow"
 
 
 def test_putpick_semantics(alfred):
