@@ -18,6 +18,7 @@ import random
 import sys
 import time
 from collections import Counter
+from collections.abc import Sequence
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -76,7 +77,7 @@ def main() -> int:
                     continue
                 counts["solved"] += 1
                 steps = abstract(plan)
-                env, placed = sc.env_objects, placements(world)
+                env, placed = sc.env_objects, placements(world, ground_goal(task.goal, values))
                 graph = bool(steps) and steps[0].action in domain.start_subtasks and graph_valid(domain, steps)
                 v = verify_steps(domain, steps, env, placed)
                 sem = v.valid and run_in_semantics(domain, env, steps, ground_goal(task.goal, values), placed).success
@@ -102,13 +103,15 @@ def main() -> int:
     return 0
 
 
-def placements(world: AlfredWorld) -> list[tuple[str, ...]]:
-    """The scene's initial `in(type, receptacle type)` atoms: what the planner knew and the type-level state
-    otherwise lacks (a mug already on the counter needs no PutObject)."""
-    out, seen = [], set()
+def placements(world: AlfredWorld, goal: Sequence[GoalAtom]) -> list[tuple[str, ...]]:
+    """What the planner knew and the type-level state otherwise lacks: the scene's goal atoms that already hold
+    (`in(Mug, CounterTop)`: a mug already on the counter needs no PutObject) and how many instances of each
+    type there are."""
+    out, seen, wanted = [], set(), {g.atom for g in goal}
     for o in world.objects.values():
-        if o.parent is not None and not o.gone:
-            out.append(("in", o.type, world.type_of(o.parent)))
+        atom = ("in", o.type, world.type_of(o.parent)) if o.parent is not None and not o.gone else None
+        if atom in wanted:
+            out.append(atom)
         if o.type in seen:
             out.append(("exists", o.type))  # a second instance: the type-level state counts instances
         seen.add(o.type)

@@ -6,9 +6,9 @@ omitted (`HeatObject(Potato)` means `HeatObject(Potato, Microwave)`). A state ma
 The initial state is the domain's `init` plus `exists(o)` for every non-derived object in the scene.
 
 Effects delete first, then add. A negative effect with a wildcard (`not in(o, _)`: the picked-up object is in
-nothing any more) takes one instance of `o` out of wherever the plan put one, unless the plan has placed fewer
-instances of `o` than are known to exist (`exists(o)` counts them; a counted goal `in(o, r) * 2` says there are
-two), in which case the agent may take one that is still unplaced.
+nothing any more) takes one instance of `o` out of where the fewest are, unless fewer instances of `o` are
+placed than are known to exist (`exists(o)` counts them; a counted goal `in(o, r) * 2` says there are two), in
+which case the agent may take one that is still unplaced.
 """
 
 from __future__ import annotations
@@ -120,13 +120,14 @@ def matches(pattern: Atom, atom: Atom) -> bool:
 
 def take_out(counts: dict[Atom, int], pattern: Atom) -> None:
     """Apply a wildcard delete (`("in", "Mug", "_")`) to atom counts, in place (see the module docstring)."""
-    hits = [a for a, c in counts.items() if c > 0 and matches(pattern, a)]
+    hits = sorted(a for a, c in counts.items() if c > 0 and matches(pattern, a))
     subject = next((x for x in pattern[1:] if x != WILDCARD), None)
     known = max(1, counts.get(("exists", subject), 0)) if subject is not None else 1
-    if sum(counts[a] for a in hits) < known:
+    if not hits or sum(counts[a] for a in hits) < known:
         return
-    for a in hits:
-        counts[a] -= 1
+    # Which instance is taken is unknown at the type level: one from where the fewest are (a pair being
+    # gathered in one place is not undone), ties in name order.
+    counts[min(hits, key=lambda a: counts[a])] -= 1
 
 
 def effect(counts: dict[Atom, int], post: Iterable[Literal], values: Mapping[str, str],

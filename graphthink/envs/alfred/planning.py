@@ -133,7 +133,7 @@ def abstract(plan: Sequence[Atom]) -> list[Step]:
         elif a == "ToggleObject":
             out.append(Step("ToggleObject", (type_of(args[2]),)))
         elif a in _SLICES:
-            out.append(Step("SliceObject", (type_of(args[2]),)))
+            out.append(Step("SliceObject", (type_of(args[2]), type_of(args[3]))))
         else:
             raise ValueError(f"no alfred.gt subtask for the PDDL action {a}")
         i += 1
