@@ -32,7 +32,7 @@ from graphthink.domain import load_domain  # noqa: E402
 from graphthink.envs.alfred import AlfredWorld, floor_plans  # noqa: E402
 from graphthink.envs.alfred.planning import Solver, abstract, problem  # noqa: E402
 from graphthink.planner.verify import verify_steps  # noqa: E402
-from graphthink.search import graph_valid, ground_goal  # noqa: E402
+from graphthink.search import GoalAtom, graph_valid, ground_goal  # noqa: E402
 
 
 def main() -> int:
