@@ -11,7 +11,9 @@ ROOT = Path(__file__).resolve().parent.parent
 ORDER = [
     ("compile.md", "Compiler (issue 2): bench/compile.py"),
     ("world.md", "ALFRED world and executor (issue 3): bench/world.py"),
-    ("eval.md", "Datasets, oracle and task-graph search baseline (issue 3): graphthink eval"),
+    ("eval.md", "Datasets, oracle and task-graph search baseline (issues 3, 10): graphthink eval"),
+    ("pddl_crosscheck.md", "PDDL cross-check, ALFRED's planner's plans in the domain (issue 10): "
+                           "bench/pddl_crosscheck.py"),
     ("planner.md", "Planner (issue 4): strategies x decoding x verification, bench/decode.py"),
     ("rewards.md", "Rewards (issue 5): bench/rewards.py"),
     ("grpo.md", "GRPO training on this CPU (issue 5): graphthink train"),
