@@ -7,8 +7,8 @@ import pytest
 
 from graphthink.datasets.world_check import run_in_semantics, run_in_world
 from graphthink.envs.alfred import AlfredWorld
-from graphthink.envs.alfred.planning import abstract, problem, relevant, without_costs
 from graphthink.envs.alfred.pddl import FIXED_DOMAIN
+from graphthink.envs.alfred.planning import abstract, problem, relevant, without_costs
 from graphthink.plan import Step
 from graphthink.search import graph_valid, ground_goal
 
