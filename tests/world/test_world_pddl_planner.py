@@ -26,7 +26,7 @@ def test_abstraction_of_low_level_plan():
     assert abstract(plan) == [Step("PickupObject", ("Tomato",)), Step("PutPickObject", ("Tomato", "Pan")),
                               Step("OpenObject", ("Fridge",)), Step("CoolObject", ("Pan", "Fridge")),
                               Step("PutObject", ("Pan", "Fridge")), Step("SliceObject", ("Apple", "ButterKnife"))]
-    with pytest.raises(ValueError, match="no alfred.gt subtask"):
+    with pytest.raises(ValueError, match=r"no alfred\.gt subtask"):
         abstract([("look", "agent0", "loc_0")])
 
 
