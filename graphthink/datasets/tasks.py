@@ -75,16 +75,21 @@ def sample_args(task: TaskType, sc: Scene, counts: Mapping[str, int], rng: rando
     return values
 
 
-def count_args(task: TaskType, sc: Scene, counts: Mapping[str, int], limit: int) -> int:
-    """How many distinct bindings `sample_args` could return in this scene (counted up to `limit`)."""
+def count_args(task: TaskType, sc: Scene, counts: Mapping[str, int], limit: int, budget: int = 20_000) -> int:
+    """How many distinct bindings `sample_args` could return in this scene, counted up to `limit`. A search
+    that needs more than `budget` partial bindings (many parameters, few of them constrained early) proves
+    nothing, so it answers `limit`: the result stays an upper bound."""
     pools = []
     for prm in task.params:
         pool = sorted({n for c in prm.classes for n in sc.env_objects.get(c, ())})
         pools.append([prm.default] if prm.default is not None and prm.default in pool else pool)
-    found = 0
+    found = visited = 0
 
     def walk(i: int, values: dict[str, str]) -> None:
-        nonlocal found
+        nonlocal found, visited
+        visited += 1
+        if visited > budget:
+            found = limit
         if found >= limit:
             return
         if i == len(pools):
