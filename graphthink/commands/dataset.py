@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from pathlib import Path
+from types import FrameType
 
 NAMES = ("alfred", "long", "novel", "composed")
 
@@ -25,6 +27,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(run=run)
 
 
+def _interrupt(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
+
+
 def run(args: argparse.Namespace) -> int:
     from graphthink.datasets.compose import generate_composed
     from graphthink.datasets.generators import DEFAULT_N, Stats, generate, spec_for
@@ -43,6 +49,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"graphthink dataset: error: --out {args.out}: is a directory; give a .jsonl file path", file=sys.stderr)
         return 2
     stats = Stats()
+    signal.signal(signal.SIGTERM, _interrupt)  # as Ctrl-C: the partial temporary file is removed
     rows = generate_composed(n, args.seed, progress=not args.quiet, stats=stats) if name == "composed" else \
         generate(spec_for(name), n, args.seed, progress=not args.quiet, stats=stats)
     count = write_rows(args.out, rows)

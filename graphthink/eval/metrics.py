@@ -17,7 +17,18 @@ from graphthink.datasets.rows import Row
 from graphthink.datasets.world_check import run_in_semantics, run_in_world
 from graphthink.plan import Step
 from graphthink.search import GoalAtom
-from graphthink.semantics import Binding, EnvObjects, State, apply, bind, canonical, initial_state, unmet
+from graphthink.semantics import (
+    Binding,
+    EnvObjects,
+    State,
+    apply,
+    bind,
+    canonical,
+    class_members,
+    initial_state,
+    instance_atoms,
+    unmet,
+)
 
 Affords = Callable[[Step], bool]
 
@@ -30,15 +41,15 @@ def graph_ok(domain: Domain, steps: Sequence[Step], env_objects: EnvObjects) -> 
         return False
     for s in steps:
         b = bind(domain, s)
-        if isinstance(b, str) or not _objects_present(b, env_objects):
+        if isinstance(b, str) or not _objects_present(domain, b, env_objects):
             return False
     if steps[0].action not in domain.start_subtasks:
         return False
     return all((a.action, b.action) in domain.edge_set for a, b in itertools.pairwise(steps))
 
 
-def _objects_present(b: Binding, env_objects: EnvObjects) -> bool:
-    return all(b.values[p.name] in {n for c in p.classes for n in env_objects.get(c, ())} for p in b.subtask.params)
+def _objects_present(domain: Domain, b: Binding, env_objects: EnvObjects) -> bool:
+    return all(b.values[p.name] in class_members(domain, env_objects, p.classes) for p in b.subtask.params)
 
 
 @dataclass(frozen=True)
@@ -78,7 +89,7 @@ def _replay(domain: Domain, env_objects: EnvObjects, steps: Sequence[Step], goal
     bindings = [bind(domain, s) for s in steps]
     adds = [frozenset(lit.ground(b.values) for lit in b.subtask.post if lit.positive)
             if not isinstance(b, str) else frozenset() for b in bindings]
-    counts = initial_state(domain, env_objects).counts()
+    counts = initial_state(domain, env_objects, instance_atoms((g.atom, g.count, g.positive) for g in goal)).counts()
     missing, wrong = 0, set()
     prev = None
     for i, b in enumerate(bindings):
@@ -118,7 +129,8 @@ def fidelity(domain: Domain, env_objects: EnvObjects, steps: Sequence[Step], gt:
     affordance = 0
     for s in steps:
         b = bind(domain, s)
-        if isinstance(b, str) or not _objects_present(b, env_objects) or (affords is not None and not affords(s)):
+        if (isinstance(b, str) or not _objects_present(domain, b, env_objects)
+                or (affords is not None and not affords(s))):
             affordance += 1
     base = _replay(domain, env_objects, steps, goal)
     additional = 0
