@@ -33,6 +33,18 @@ def plan_classes(domain: Domain) -> list[str]:
     return [m.name for m in domain.metaclasses if m.name in used]
 
 
+def listed_classes(domain: Domain) -> list[str]:
+    """The plan classes the compact prompt lists: in declaration order, a class whose members all belong to the
+    classes listed before it is a refinement (heatable within obj | mov, knife within obj) and is left out, so
+    each scene object is shown under the classes that define it."""
+    members = {m.name: set(m.members) for m in domain.metaclasses}
+    out: list[str] = []
+    for name in plan_classes(domain):
+        if not out or not members[name] <= set().union(*(members[c] for c in out)):
+            out.append(name)
+    return out
+
+
 # ---------------------------------------------------------------- static parts
 
 def role_text(domain: Domain) -> str:

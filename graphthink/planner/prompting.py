@@ -18,6 +18,7 @@ from compiler.backends.prompt import (
     correction_template,
     default_context,
     domain_examples,
+    listed_classes,
     plan_classes,
     prompt_template,
     render,
@@ -148,7 +149,8 @@ class PromptBuilder:
 
     def build(self, instruction: str, env_objects: Mapping[str, Sequence[str]]) -> str:
         objects = {}
-        for c in plan_classes(self.domain):  # as listed, then the class's members listed under other classes
+        classes = listed_classes(self.domain) if self.strategy == "compact" else plan_classes(self.domain)
+        for c in classes:  # as listed, then the class's members listed under other classes
             listed = list(env_objects.get(c, ()))
             objects[c] = listed + sorted(class_members(self.domain, env_objects, (c,)) - set(listed))
         return render(self.template, objects=objects, instruction=instruction, examples=self._examples(instruction))
