@@ -23,6 +23,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--n", type=int, default=None, help="number of tasks (default: 3500 / 820 / 821, long 1396, "
                    "novel 400)")
     p.add_argument("--seed", type=int, default=0, help="generation seed (same seed, same file)")
+    p.add_argument("--parts", default="1,2,2,3", help="composed: parts per task, in turn (default 1,2,2,3)")
+    p.add_argument("--paraphrase", type=float, default=0.5,
+                   help="composed: share of parts said in our own phrasing (default 0.5)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
 
@@ -50,7 +53,16 @@ def run(args: argparse.Namespace) -> int:
         return 2
     stats = Stats()
     signal.signal(signal.SIGTERM, _interrupt)  # as Ctrl-C: the partial temporary file is removed
-    rows = generate_composed(n, args.seed, progress=not args.quiet, stats=stats) if name == "composed" else \
+    try:
+        parts = tuple(int(x) for x in args.parts.split(","))
+    except ValueError:
+        parts = ()
+    if not parts or not all(1 <= k <= 3 for k in parts) or not 0 <= args.paraphrase <= 1:
+        print("graphthink dataset: error: --parts must list numbers 1-3 (e.g. 2,3) and --paraphrase lie in [0, 1]",
+              file=sys.stderr)
+        return 2
+    rows = generate_composed(n, args.seed, parts, progress=not args.quiet, stats=stats,
+                             paraphrase=args.paraphrase) if name == "composed" else \
         generate(spec_for(name), n, args.seed, progress=not args.quiet, stats=stats)
     count = write_rows(args.out, rows)
     rejected = ", ".join(f"{k}: {v}" for k, v in sorted(stats.rejected.items())) or "none"

@@ -57,7 +57,8 @@ def join_instructions(parts: Sequence[str], rng: random.Random) -> str:
     return rng.choice(JOINS_TWO if len(parts) == 2 else JOINS_THREE).format(*clauses)
 
 
-def compose_row(floor_plan: str, seed: int, k: int, rid: str, rng: random.Random, stats: Stats) -> Row | None:
+def compose_row(floor_plan: str, seed: int, k: int, rid: str, rng: random.Random, stats: Stats,
+                paraphrase: float = 0.5) -> Row | None:
     """One composed row of `k` parts in `floor_plan`, or None (reason counted) when it cannot be built."""
     sc = scene(str(REPO_ROOT / ALFRED), floor_plan)
     world = AlfredWorld.from_floor_plan(floor_plan, seed)
@@ -98,8 +99,8 @@ def compose_row(floor_plan: str, seed: int, k: int, rid: str, rng: random.Random
         stats.reject("world: goal not reached")
         return None
     stats.kept += 1
-    said = [render(rng.choice(PARAPHRASES[i.task.name]), i.args) if rng.random() < 0.5 else i.instruction(rng)
-            for i in parts]
+    said = [render(rng.choice(PARAPHRASES[i.task.name]), i.args) if paraphrase and rng.random() < paraphrase
+            else i.instruction(rng) for i in parts]
     instruction = said[0] if len(said) == 1 else join_instructions(said, rng)
     critical = [s.text() for inst, plan in zip(parts, plans, strict=True) for s in inst.critical(plan)]
     return Row(id=rid, domain=ALFRED, task_type=COMPOSED_TYPE, floor_plan=floor_plan, seed=seed,
@@ -109,9 +110,9 @@ def compose_row(floor_plan: str, seed: int, k: int, rid: str, rng: random.Random
 
 
 def generate_composed(n: int, seed: int = 0, parts: tuple[int, ...] = (1, 2, 2, 3), progress: bool = True,
-                      stats: Stats | None = None, max_tries: int = 40) -> Iterator[Row]:
-    """`n` rows on the train scenes with 1, 2 or 3 parts in turn (one part: a 7-type task in our own phrasing
-    half the time); raises when fewer can be built."""
+                      stats: Stats | None = None, max_tries: int = 40, paraphrase: float = 0.5) -> Iterator[Row]:
+    """`n` rows on the train scenes with `parts` parts in turn; each part is said in our own phrasing with
+    probability `paraphrase`, else with its task's templates; raises when fewer can be built."""
     stats = stats if stats is not None else Stats()
     rng = _rng("compose", seed)
     plans = split_floor_plans("train")
@@ -122,7 +123,7 @@ def generate_composed(n: int, seed: int = 0, parts: tuple[int, ...] = (1, 2, 2, 
         if produced >= n:
             break
         row = compose_row(rng.choice(plans), SEED_BASE + seed * 100_000 + i, parts[produced % len(parts)],
-                          f"composed-{produced:05d}", rng, stats)
+                          f"composed-{produced:05d}", rng, stats, paraphrase)
         if row is None:
             continue
         key = (row.floor_plan, tuple(row.gt_plan))
