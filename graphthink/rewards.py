@@ -89,12 +89,13 @@ class _Plan:
 class _EnvView:
     """env_objects as sets, with a memo of (param classes, name) -> (class, name, valid)."""
 
-    __slots__ = ("_members", "memo", "nodes", "sets", "source")
+    __slots__ = ("_members", "memo", "nodes", "present", "sets", "source")
 
     def __init__(self, source: Any, members: Mapping[str, frozenset[str]]):
         self.source = source
         env = json.loads(source) if isinstance(source, str) else (source or {})
         self.sets = {c: frozenset(v or ()) for c, v in env.items()}
+        self.present = frozenset().union(*self.sets.values())  # a listed Mug is heatable though listed as mov
         self.memo: dict[tuple[tuple[str, ...], str], tuple[str, str, bool]] = {}
         self.nodes: dict[tuple, float] = {}  # plan -> R_node in this environment
         self._members = members
@@ -102,7 +103,7 @@ class _EnvView:
     def resolve(self, key: tuple[tuple[str, ...], str]) -> tuple[str, str, bool]:
         classes, name = key
         for c in classes:
-            if name in self.sets.get(c, ()):
+            if name in self.sets.get(c, ()) or (name in self.present and name in self._members.get(c, ())):
                 out = (c, name, True)
                 break
         else:

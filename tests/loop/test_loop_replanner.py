@@ -59,7 +59,7 @@ def test_parse_verdict():
 def test_check_revision_uses_task_graph_and_state(domain):
     done = [Step("PickupObject", ("Apple",))]
     assert check_revision(domain, ENV, done, [Step("PutObject", ("Apple", "DiningTable"))]) == []
-    problems = check_revision(domain, ENV, done, [Step("OpenObject", ("Fridge",))])
+    problems = check_revision(domain, ENV, done, [Step("PickupObject", ("Knife",))])
     assert any("edge" in p for p in problems) and any("hand" in p for p in problems)
     assert check_revision(domain, ENV, [], [Step("PickupObject", ("Banana",))])
 
@@ -139,6 +139,6 @@ def test_revision_grammar_compiles_and_continues_the_task_graph(domain):
     g = revision_grammar(domain, ENV, "PickupObject")
     assert g.startswith('root ::= "KEEP" | "REVISE "')
     assert "step_PutObject after_PutObject" in g.splitlines()[1]
-    assert "step_OpenObject" not in g.splitlines()[1]  # OpenObject cannot follow PickupObject
+    assert "step_PickupObject" not in g.splitlines()[1]  # PickupObject cannot follow PickupObject (one hand)
     xgr.Grammar.from_ebnf(g)
     xgr.Grammar.from_ebnf(revision_grammar(domain, ENV, None))

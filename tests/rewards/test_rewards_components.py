@@ -84,9 +84,9 @@ def test_node_all_valid_with_defaults_filled(domain):
 
 
 def test_node_unknown_object_takes_the_unions_first_class(domain):
-    # obj {Potato} 1/1, spec {Microwave} 1/1, rec {Banana} 0/1 -> (1 + 1 + 0) / 3
+    # obj {Potato} 1/1, heatable {Potato} 1/1, spec {Microwave} 1/1, rec {Banana} 0/1 -> (1 + 1 + 1 + 0) / 4
     got = r(domain, answer(["PickupObject(Potato)", "HeatObject(Potato)", "PutObject(Potato, Banana)"]))
-    assert got.node == pytest.approx(2 / 3)
+    assert got.node == pytest.approx(3 / 4)
 
 
 def test_node_object_absent_from_the_scene(domain):
@@ -250,5 +250,5 @@ def test_long_plans_within_the_cap_are_scored_exactly(domain):
 
 def test_total_is_the_sum(domain):
     got = r(domain, answer(["PickupObject(Potato)", "HeatObject(Potato)", "PutObject(Potato, Banana)"]))
-    assert got == Rewards(1.0, pytest.approx(2 / 3), 1.0, 0.0)
-    assert got.total == pytest.approx(1 + 2 / 3 + 1 + 0)
+    assert got == Rewards(1.0, pytest.approx(3 / 4), 1.0, 0.0)
+    assert got.total == pytest.approx(1 + 3 / 4 + 1 + 0)

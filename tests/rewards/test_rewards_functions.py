@@ -109,7 +109,8 @@ def test_reward_spec_matches_the_domain(domain, tmp_path):
     assert spec["subtasks"]["HeatObject"]["params"][1] == {"name": "s", "classes": ["spec"], "default": "Microwave"}
     assert spec["tasks"]["pick_heat_then_place_in_recep"]["critical"] == [
         {"subtask": "HeatObject", "args": ["$o", "_"]}, {"subtask": "PutObject", "args": ["$o", "$r"]}]
-    assert spec["weights"] == {"policy": "renormalised_present", "classes": ["obj", "rec", "mov", "spec"]}
+    assert spec["weights"] == {"policy": "renormalised_present",
+                               "classes": ["obj", "rec", "mov", "spec", "heatable", "coolable", "cleanable", "knife"]}
     assert write_reward_files(domain, tmp_path / "build") == [REWARD_SPEC_FILE]
     assert json.loads((tmp_path / "build" / REWARD_SPEC_FILE).read_text()) == spec
     assert [p.name for p in (tmp_path / "build").iterdir()] == [REWARD_SPEC_FILE]  # no temp file left
