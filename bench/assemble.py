@@ -15,7 +15,8 @@ ORDER = [
     ("eval.md", "Datasets, oracle and task-graph search baseline (issues 3, 10): graphthink eval"),
     ("pddl_crosscheck.md", "PDDL cross-check, ALFRED's planner's plans in the domain (issue 10): "
                            "bench/pddl_crosscheck.py"),
-    ("planner.md", "Planner (issue 4): strategies x decoding x verification, bench/decode.py"),
+    ("trained_planner.md", "The trained planner (issue 12): full sets, ablations, GRPO, decoding speed"),
+    ("planner.md", "Untrained planner (issue 4): strategies x decoding x verification"),
     ("rewards.md", "Rewards (issue 5): bench/rewards.py"),
     ("grpo.md", "GRPO training on this CPU (issue 5): graphthink train"),
     ("replan.md", "Scene graph and event-driven replanning (issue 6): bench/replan.py"),

@@ -4,7 +4,7 @@
 stage: grpo
 model: null
 dtype: float32
-init_adapter: runs/planner-sft/adapter   # scripts/train_planner.sh passes --init-adapter
+init_adapter: runs/planner/sft-2/adapter   # scripts/train_planner.sh passes --init-adapter
 ablation: null
 prompt: compact
 assistant_prefix: ""   # the fine-tuned model writes the contract itself

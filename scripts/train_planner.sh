@@ -1,35 +1,42 @@
 #!/usr/bin/env bash
-# Rebuild the shipped planner, models/graphthink-alfred-135m (LoRA adapter over the bundled SmolLM2-135M-Instruct):
-#   1. training data from the compiler's generators: ALFRED's train split (7 types, train scenes) and tasks
-#      composed of 2-3 of those types (train scenes, our own joins; the long-horizon set stays unseen);
-#   2. SFT with TRL's SFTTrainer (configs/sft_cpu.yaml);
-#   3. GRPO with the task-graph rewards from the SFT adapter (configs/grpo_planner.yaml);
+# Rebuild the shipped planner, models/graphthink-alfred-135m (LoRA adapter over the bundled SmolLM2-135M-Instruct),
+# with the recipe of its model card:
+#   1. training data from the compiler's generators, train scenes only: ALFRED's train split (7 types) and tasks
+#      composed of 2-3 of those types (stage 1), then 1-3 types with our own paraphrases for half of the parts
+#      (stage 2); the long-horizon set stays unseen;
+#   2. SFT stage 1 (configs/sft_cpu.yaml: lr 1e-3 cosine over 90 steps, ended after 71) and stage 2
+#      (configs/sft_cpu_warm.yaml, warm from stage 1: lr 5e-4 cosine over 60 steps, ended after 23);
+#   3. optional GRPO with the task-graph rewards from the SFT adapter (GRPO_STEPS=20; configs/grpo_planner.yaml).
+#      The shipped adapter is the SFT one: 20 GRPO steps did not move success (model card);
 #   4. the adapter, its curves and training facts copied into models/graphthink-alfred-135m/.
-# On the 2-core CPU of BENCHMARKS.md: ~25 min SFT + ~15 min GRPO. Usage: bash scripts/train_planner.sh [RUNS_DIR]
+# About 35 min on the 2-core CPU of BENCHMARKS.md (+18 min with GRPO). Usage: bash scripts/train_planner.sh [RUNS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-RUNS=${1:-runs}
+RUNS=${1:-runs/planner}
 GT=${GT:-.venv/bin/graphthink}
+GRPO_STEPS=${GRPO_STEPS:-0}
 export HF_HUB_OFFLINE=1
-SFT_STEPS=${SFT_STEPS:-90}
-GRPO_STEPS=${GRPO_STEPS:-30}
-mkdir -p data/generated "$RUNS"
-[ -s data/generated/alfred_train.jsonl ] || $GT dataset alfred --split train --n 1200 --out data/generated/alfred_train.jsonl --quiet
-[ -s data/generated/alfred_composed.jsonl ] || $GT dataset composed --n 600 --out data/generated/alfred_composed.jsonl --quiet
-[ -d "$RUNS/planner-sft/adapter" ] || $GT train --config configs/sft_cpu.yaml --max-steps "$SFT_STEPS" \
-    --dataset data/generated/alfred_train.jsonl --dataset data/generated/alfred_composed.jsonl \
-    --output "$RUNS/planner-sft"
+D=data/generated
+mkdir -p "$D" "$RUNS"
+[ -s $D/alfred_train.jsonl ] || $GT dataset alfred --split train --n 1200 --out $D/alfred_train.jsonl --quiet
+[ -s $D/alfred_composed.jsonl ] || $GT dataset composed --n 600 --parts 2,3 --paraphrase 0 \
+    --out $D/alfred_composed.jsonl --quiet
+[ -s $D/alfred_composed_v2.jsonl ] || $GT dataset composed --n 1200 --seed 1 --out $D/alfred_composed_v2.jsonl --quiet
+[ -d "$RUNS/sft-1/adapter" ] || $GT train --config configs/sft_cpu.yaml --max-steps 90 --stop-after 71 \
+    --dataset $D/alfred_train.jsonl --dataset $D/alfred_composed.jsonl --output "$RUNS/sft-1"
+[ -d "$RUNS/sft-2/adapter" ] || $GT train --config configs/sft_cpu_warm.yaml --max-steps 60 --stop-after 23 \
+    --init-adapter "$RUNS/sft-1/adapter" --dataset $D/alfred_train.jsonl --dataset $D/alfred_composed_v2.jsonl \
+    --output "$RUNS/sft-2"
+FINAL="$RUNS/sft-2"
 if [ "$GRPO_STEPS" -gt 0 ]; then
-  [ -d "$RUNS/planner-grpo/adapter" ] || $GT train --config configs/grpo_planner.yaml --max-steps "$GRPO_STEPS" \
-      --init-adapter "$RUNS/planner-sft/adapter" --dataset data/generated/alfred_composed.jsonl \
-      --output "$RUNS/planner-grpo"
-  FINAL="$RUNS/planner-grpo"
-else
-  FINAL="$RUNS/planner-sft"
+  [ -d "$RUNS/grpo/adapter" ] || $GT train --config configs/grpo_planner.yaml --max-steps "$GRPO_STEPS" \
+      --init-adapter "$RUNS/sft-2/adapter" --dataset $D/alfred_composed_v2.jsonl --output "$RUNS/grpo"
+  FINAL="$RUNS/grpo"
 fi
 DEST=models/graphthink-alfred-135m
 mkdir -p "$DEST"
 cp "$FINAL"/adapter/adapter_config.json "$FINAL"/adapter/adapter_model.safetensors "$FINAL"/adapter/graphthink.json "$DEST"/
-cp "$RUNS"/planner-sft/loss_curve.png "$DEST"/sft_loss_curve.png
-[ ! -f "$RUNS"/planner-grpo/reward_curve.png ] || cp "$RUNS"/planner-grpo/reward_curve.png "$DEST"/grpo_reward_curve.png
-echo "planner written to $DEST ($(du -sh "$DEST"/adapter_model.safetensors | cut -f1) adapter)"
+cp "$RUNS"/sft-1/loss_curve.png "$DEST"/sft_stage1_loss_curve.png
+cp "$RUNS"/sft-2/loss_curve.png "$DEST"/sft_stage2_loss_curve.png
+[ ! -f "$RUNS"/grpo/reward_curve.png ] || cp "$RUNS"/grpo/reward_curve.png "$DEST"/grpo_experiment_reward_curve.png
+echo "planner written to $DEST ($(du -h "$DEST"/adapter_model.safetensors | cut -f1) adapter)"
