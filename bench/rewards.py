@@ -65,7 +65,7 @@ def reference_rewards(domain: Domain, graph: nx.DiGraph, completion, env: dict, 
     if not isinstance(items, list) or not items:
         return fmt, 0.0, 0.0, 0.0
     steps = [Step.parse(i) if isinstance(i, str) else _step_from(i) for i in items]
-    nodes = [s is not None and not isinstance(bind(domain, s), str) for s in steps]
+    nodes = [s is not None and bind(domain, s).ok for s in steps]
     canon = [canonical(domain, s) if ok else s for s, ok in zip(steps, nodes, strict=True)]
 
     edge = 1.0 if nodes[0] else 0.0

@@ -46,7 +46,8 @@ from graphthink.envs.alfred.types import (
 )
 from graphthink.envs.alfred.world import AlfredWorld
 from graphthink.plan import Step
-from graphthink.semantics import Binding, apply, bind, initial_state, unmet
+from graphthink.semantics import Binding, bind
+from graphthink.simulate import simulate
 
 PUT_SUBTASK, PUTPICK_SUBTASK = "PutObject", "PutPickObject"  # subtasks whose last argument is a destination
 
@@ -196,9 +197,10 @@ class Executor:
         self._notes = []
         ctx: dict[str, str] = {}
         try:
-            binding = bind(self.domain, step)
-            if isinstance(binding, str):
-                raise _Abort(BAD_STEP, binding, INVALID)
+            bound = bind(self.domain, step)
+            binding = bound.binding
+            if binding is None:
+                raise _Abort(BAD_STEP, bound.message, INVALID)
             tr = self.table.get(step.action)
             if tr is None:
                 raise _Abort(BAD_STEP, f"no low-level translation for {step.action}", INVALID)
@@ -474,23 +476,19 @@ def diagnose(domain: Domain, world: AlfredWorld, steps: Sequence[Step], index: i
         return HALLUCINATION_ERROR, ()
     if event.kind in (NOT_FOUND, BUDGET, BAD_STEP):
         return event.kind, ()
-    state = initial_state(domain, world.env_objects(domain))
-    for st in steps[:index]:
-        b = bind(domain, st)
-        if not isinstance(b, str):
-            state = apply(state, b)
-    b = bind(domain, steps[index])
-    if isinstance(b, str):
+    trace = simulate(domain, world.env_objects(domain), steps)
+    b = trace.steps[index].bound.binding
+    if b is None:
         return BAD_STEP, ()
-    missing = unmet(state, b.subtask.pre, b.values)
+    missing = trace.steps[index].unmet
     texts = tuple(("" if lit.positive else "not ") + f"{g[0]}({', '.join(g[1:])})" if len(g) > 1 else g[0]
                   for lit in missing for g in [lit.ground(b.values)])
     grounded = {lit.ground(b.values) for lit in missing if lit.args and lit.positive}
     made: dict[tuple[str, ...], int] = {}
     used: dict[tuple[str, ...], int] = {}
-    for k, later in enumerate(steps[index:]):
-        lb = bind(domain, later)
-        if isinstance(lb, str):
+    for k, later in enumerate(trace.steps[index:]):
+        lb = later.bound.binding
+        if lb is None:
             continue
         for p in lb.subtask.post:
             atom = p.ground(lb.values)

@@ -19,38 +19,14 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
-from compiler.ir import Domain, Literal, Subtask
+from compiler.ir import Domain, Subtask
 from graphthink.plan import Step
 from graphthink.semantics import EnvObjects, initial_state
+from graphthink.simulate import GoalAtom
 
 Atom = tuple[str, ...]
 UNREACHABLE = 10**6
 StepFilter = Callable[[Step], bool]
-
-
-@dataclass(frozen=True)
-class GoalAtom:
-    """A ground goal literal: `atom` holds at least `count` times (or, negated, not at all)."""
-
-    atom: Atom
-    count: int = 1
-    positive: bool = True
-
-    def text(self) -> str:
-        core = f"{self.atom[0]}({', '.join(self.atom[1:])})" if len(self.atom) > 1 else self.atom[0]
-        return ("" if self.positive else "not ") + core + (f" * {self.count}" if self.count > 1 else "")
-
-    def to_json(self) -> dict:
-        return {"predicate": self.atom[0], "args": list(self.atom[1:]), "count": self.count,
-                "positive": self.positive}
-
-    @classmethod
-    def from_json(cls, d: Mapping) -> GoalAtom:
-        return cls((d["predicate"], *d["args"]), int(d.get("count", 1)), bool(d.get("positive", True)))
-
-
-def ground_goal(lits: Iterable[Literal], values: Mapping[str, str]) -> tuple[GoalAtom, ...]:
-    return tuple(GoalAtom(lit.ground(dict(values)), lit.count, lit.positive) for lit in lits)
 
 
 @dataclass(frozen=True)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from enum import Enum
 
 from compiler.ir import Domain, Literal, Subtask
 from graphthink.plan import Step
@@ -58,14 +59,34 @@ class Binding:
     values: dict[str, str]
 
 
-def bind(domain: Domain, step: Step) -> Binding | str:
+class BindStatus(str, Enum):
+    OK = "ok"
+    UNKNOWN_SUBTASK = "unknown_subtask"
+    ARITY = "arity"  # too many arguments, or a parameter without a default left out
+
+
+@dataclass(frozen=True)
+class BindResult:
+    """The outcome of `bind`: a binding (`ok`), or the status and message saying why there is none."""
+
+    status: BindStatus
+    binding: Binding | None = None
+    message: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return self.binding is not None
+
+
+def bind(domain: Domain, step: Step) -> BindResult:
     """Bind a step's arguments to the subtask's parameters (defaults filled), or say why not."""
     sub = domain.subtask_by_name.get(step.action)
     if sub is None:
-        return f"unknown subtask '{step.action}'"
+        return BindResult(BindStatus.UNKNOWN_SUBTASK, message=f"unknown subtask '{step.action}'")
     args = list(step.args)
+    arity = BindResult(BindStatus.ARITY, message=f"{sub.name} takes {len(sub.params)} argument(s), {len(args)} given")
     if len(args) > len(sub.params):
-        return f"{sub.name} takes {len(sub.params)} argument(s), {len(args)} given"
+        return arity
     values = {}
     for i, prm in enumerate(sub.params):
         if i < len(args):
@@ -73,14 +94,14 @@ def bind(domain: Domain, step: Step) -> Binding | str:
         elif prm.default is not None:
             values[prm.name] = prm.default
         else:
-            return f"{sub.name} takes {len(sub.params)} argument(s), {len(args)} given"
-    return Binding(sub, values)
+            return arity
+    return BindResult(BindStatus.OK, Binding(sub, values))
 
 
 def canonical(domain: Domain, step: Step) -> Step:
     """The step with default arguments written out (`HeatObject(Potato)` -> `HeatObject(Potato, Microwave)`)."""
-    b = bind(domain, step)
-    if isinstance(b, str):
+    b = bind(domain, step).binding
+    if b is None:
         return step
     return Step(step.action, tuple(b.values[p.name] for p in b.subtask.params))
 

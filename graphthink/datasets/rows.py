@@ -11,7 +11,7 @@ from pathlib import Path
 from pydantic import BaseModel, ConfigDict
 
 from graphthink.plan import Step
-from graphthink.search import GoalAtom
+from graphthink.simulate import GoalAtom
 
 
 class DatasetError(ValueError):

@@ -10,7 +10,8 @@ from compiler.ir import TaskType
 from graphthink.datasets.scene import Scene
 from graphthink.datasets.text import render
 from graphthink.plan import Step
-from graphthink.search import GoalAtom, astar_plan, ground_goal, make_problem
+from graphthink.search import astar_plan, make_problem
+from graphthink.simulate import GoalAtom, ground_goal
 
 
 @dataclass(frozen=True)

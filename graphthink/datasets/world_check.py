@@ -9,8 +9,8 @@ from compiler.ir import Domain, TaskType
 from graphthink.envs.alfred import ACTIONS, AlfredWorld
 from graphthink.executor import ExecutionResult, Executor
 from graphthink.plan import Step
-from graphthink.search import GoalAtom
-from graphthink.semantics import EnvObjects, apply, bind, initial_state, unmet
+from graphthink.semantics import EnvObjects
+from graphthink.simulate import GoalAtom, Trace, simulate
 
 
 @dataclass(frozen=True)
@@ -41,23 +41,7 @@ def run_in_world(domain: Domain, floor_plan: str, seed: int, steps: Sequence[Ste
     return WorldCheck(True, res.success, goal.gc, msg, res)
 
 
-@dataclass(frozen=True)
-class SemanticCheck:
-    success: bool
-    first_failure: int = -1  # index of the first step whose preconditions do not hold (-1: none)
-    unmet_goal: tuple[str, ...] = ()
-
-
 def run_in_semantics(domain: Domain, env_objects: EnvObjects, steps: Sequence[Step],
-                     goal: Sequence[GoalAtom]) -> SemanticCheck:
-    """Progress the type-level state through the plan; success when every step applies and the goal holds."""
-    state = initial_state(domain, env_objects)
-    for i, step in enumerate(steps):
-        b = bind(domain, step)
-        if isinstance(b, str) or unmet(state, b.subtask.pre, b.values):
-            return SemanticCheck(False, i)
-        state = apply(state, b)
-    counts = state.counts()
-    missing = tuple(g.text() for g in goal
-                    if (counts.get(g.atom, 0) < g.count if g.positive else counts.get(g.atom, 0) > 0))
-    return SemanticCheck(not missing, -1, missing)
+                     goal: Sequence[GoalAtom]) -> Trace:
+    """The type-level counterpart of run_in_world: the simulate() trace (`success`: every step runs, goal holds)."""
+    return simulate(domain, env_objects, steps, goal)

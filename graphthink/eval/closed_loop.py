@@ -11,7 +11,7 @@ from tqdm import tqdm
 
 from compiler.ir import Domain
 from graphthink.datasets.rows import Row
-from graphthink.eval.metrics import Judgement, mean
+from graphthink.eval.judge import Judgement, mean
 from graphthink.plan import Step
 
 

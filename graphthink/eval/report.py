@@ -9,7 +9,7 @@ import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from graphthink.eval.metrics import Judgement, group, summarize
+from graphthink.eval.judge import Judgement, group, summarize
 
 COLUMNS = (("accuracy", "Acc"), ("sr", "SR"), ("gc", "GC"), ("gpr", "GPR"), ("msr", "MSR"), ("asr", "ASR"),
            ("wtr", "WTR"), ("aer", "AER"))

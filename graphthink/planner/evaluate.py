@@ -1,9 +1,9 @@
 """Planner success rates: strategies x {unconstrained, constrained} x {without, with verification}.
 
-Success follows the paper's procedure with a deterministic last stage: the plan must pass graph verification
-(node + edge); then it succeeds if it matches the GT plan (defaults written out) or, in place of the paper's
-LLM judge, if it is state-valid and reaches the task's goal. "Without verification" is the first attempt of the
-same run, "with" the result of the verify -> feedback -> correct loop (at most 3 generations).
+Success is the one judge's (graphthink.eval.judge, as `graphthink eval`): graph verification, then the GT plan
+(defaults written out) or, in place of the paper's LLM judge, a plan whose every step runs and reaches the goal
+(in the ALFRED world too where it can run the plan). "Without verification" is the first attempt of the same
+run, "with" the result of the verify -> feedback -> correct loop (at most 3 generations).
 
     python -m graphthink.planner.evaluate --dataset valid_unseen=FILE --dataset long=FILE --out RESULTS.json
     python -m graphthink.planner.evaluate table RESULTS.json ...      # the markdown table
@@ -21,33 +21,17 @@ from pathlib import Path
 from compiler.backends.prompt import STRATEGIES
 from compiler.ir import Domain
 from graphthink.domain import REPO_ROOT, load_domain
-from graphthink.plan import Step
+from graphthink.eval.judge import judge
 from graphthink.planner.backends import Backend
 from graphthink.planner.core import Planner, PlanResult
 from graphthink.planner.prompting import load_examples
 from graphthink.planner.verify import Verification
-from graphthink.semantics import apply, bind, canonical, goal_unmet, initial_state
 
 
-def reaches_goal(domain: Domain, row: dict, steps: list[Step]) -> bool:
-    if row.get("task_type") not in domain.task_by_name:
-        return False
-    state = initial_state(domain, row["env_objects"])
-    for step in steps:
-        b = bind(domain, step)
-        if isinstance(b, str):
-            return False
-        state = apply(state, b)
-    return not goal_unmet(domain, row["task_type"], row.get("task_args", {}), state)
-
-
-def judge(domain: Domain, row: dict, v: Verification) -> dict:
-    gt = [canonical(domain, Step.parse(s) or Step(s)) for s in row["gt_plan"]]
-    plan = [canonical(domain, s) for s in v.steps]
-    exact = v.graph_ok and plan == gt
-    goal = v.valid and reaches_goal(domain, row, list(v.steps))
-    return {"graph_ok": v.graph_ok, "valid": v.valid, "gt_match": exact, "success": v.graph_ok and (exact or goal),
-            "steps": len(v.steps), "errors": sorted({e.kind for e in v.errors})}
+def record(domain: Domain, row: dict, v: Verification, seconds: float = 0.0, iterations: int = 0) -> dict:
+    """The one judge's verdict (graphthink.eval.judge) on a verified output, with the verifier's own findings."""
+    j = judge(domain, row, list(v.steps), seconds, iterations, parse_ok=v.parse_ok)
+    return {**j.to_json(), "valid": v.valid, "steps": len(v.steps), "errors": sorted({e.kind.value for e in v.errors})}
 
 
 def evaluate(backend: Backend, rows: list[dict], strategy: str, constrained: bool, examples=None,
@@ -71,8 +55,8 @@ def evaluate(backend: Backend, rows: list[dict], strategy: str, constrained: boo
             for i, res in zip(chunk, results, strict=True):
                 chosen = next(a for a in reversed(res.attempts) if list(a.verification.steps) == res.plan)
                 out[i] = {"id": rows[i].get("id", str(i)), "horizon": rows[i].get("horizon"),
-                          "first": judge(domain, rows[i], res.first.verification),
-                          "final": judge(domain, rows[i], chosen.verification),
+                          "first": record(domain, rows[i], res.first.verification, res.first.seconds, 1),
+                          "final": record(domain, rows[i], chosen.verification, res.seconds, res.iterations),
                           "iterations": res.iterations, "seconds": res.seconds,
                           "first_seconds": res.first.seconds, "raw_first": res.raw[0][:400]}
             bar.update(len(chunk))

@@ -2,7 +2,7 @@
 
 Levels: parsing (the output contract), node (known subtask, argument count, objects in O_env of the parameter's
 meta-classes), edge (first step a start subtask, every transition an edge of the task graph) and state
-(preconditions hold when the step runs, effects progressed with graphthink.semantics). Error kinds follow the
+(preconditions hold when the step runs): each a reading of the graphthink.simulate trace. Error kinds follow the
 Embodied Agent Interface: parsing, hallucination, arg_count, transition, precondition, empty.
 """
 
@@ -10,17 +10,43 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from enum import Enum
 
 from compiler.ir import Domain, Literal
 from graphthink.plan import ParsedCompletion, Step
-from graphthink.semantics import Binding, State, apply, bind, initial_state, unmet
+from graphthink.simulate import StepResult, StepStatus, Trace, simulate
 
 MAX_LISTED = 15
 
 
+class ErrorKind(str, Enum):
+    """Error kinds of the Embodied Agent Interface, each at one verification level."""
+
+    PARSING = "parsing"
+    EMPTY = "empty"
+    HALLUCINATION = "hallucination"
+    ARG_COUNT = "arg_count"
+    TRANSITION = "transition"
+    PRECONDITION = "precondition"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+class Level(str, Enum):
+    PARSE = "parse"
+    NODE = "node"
+    EDGE = "edge"
+    STATE = "state"
+
+
+LEVEL = {ErrorKind.PARSING: Level.PARSE, ErrorKind.EMPTY: Level.NODE, ErrorKind.HALLUCINATION: Level.NODE,
+         ErrorKind.ARG_COUNT: Level.NODE, ErrorKind.TRANSITION: Level.EDGE, ErrorKind.PRECONDITION: Level.STATE}
+
+
 @dataclass(frozen=True)
 class PlanError:
-    kind: str  # parsing | hallucination | arg_count | transition | precondition | empty
+    kind: ErrorKind
     step: int  # 1-based step number, 0 for the whole output
     message: str
     fix: str = ""
@@ -30,17 +56,37 @@ class PlanError:
         return f"{where}{self.message}" + (f" Fix: {self.fix}" if self.fix else "")
 
     def to_dict(self) -> dict:
-        return {"kind": self.kind, "step": self.step, "message": self.message, "fix": self.fix}
+        return {"kind": self.kind.value, "step": self.step, "message": self.message, "fix": self.fix}
 
 
 @dataclass(frozen=True)
 class Verification:
+    """A verified plan: its steps, the errors found (each at one Level) and the simulator's trace (None when
+    the output had no steps to simulate)."""
+
     steps: tuple[Step, ...]
     errors: tuple[PlanError, ...] = field(default=())
-    parse_ok: bool = True
-    node_ok: bool = True
-    edge_ok: bool = True
-    state_ok: bool = True
+    trace: Trace | None = None
+
+    @property
+    def failed(self) -> frozenset[Level]:
+        return frozenset(LEVEL[e.kind] for e in self.errors)
+
+    @property
+    def parse_ok(self) -> bool:
+        return Level.PARSE not in self.failed
+
+    @property
+    def node_ok(self) -> bool:
+        return Level.NODE not in self.failed
+
+    @property
+    def edge_ok(self) -> bool:
+        return Level.EDGE not in self.failed
+
+    @property
+    def state_ok(self) -> bool:
+        return Level.STATE not in self.failed
 
     @property
     def graph_ok(self) -> bool:
@@ -110,66 +156,51 @@ def _establishers(domain: Domain, lit: Literal, values: Mapping[str, str]) -> li
     return out[:3]
 
 
-def _check_node(domain: Domain, i: int, step: Step, binding: Binding,
-                env_objects: Mapping[str, Iterable[str]]) -> list[PlanError]:
-    errs = []
-    for prm in binding.subtask.params:
-        value = binding.values[prm.name]
-        allowed = env_members(env_objects, prm.classes)
-        if value not in allowed:
-            cls = "|".join(prm.classes)
-            msg = f"{step.text()}: '{value}' is not an object of class {cls} in this scene."
-            errs.append(PlanError("hallucination", i, msg,
-                                  f"use one of the {cls} objects: {_listing(allowed) or '(none)'}."))
-    return errs
+def _step_errors(domain: Domain, env_objects: Mapping[str, Iterable[str]], r: StepResult,
+                 prev: Step | None) -> list[PlanError]:
+    """The errors of one simulated step: node (binding, scene objects), edge, state (first unmet precondition)."""
+    i, step = r.index + 1, r.step
+    if r.status is StepStatus.UNKNOWN_SUBTASK:
+        return [PlanError(ErrorKind.HALLUCINATION, i, f"'{step.action}' is not a subtask.",
+                          f"use one of: {', '.join(s.name for s in domain.subtasks)}.")]
+    b = r.bound.binding
+    if b is None:
+        sub = domain.subtask_by_name[step.action]
+        return [PlanError(ErrorKind.ARG_COUNT, i, f"{step.text()}: {r.bound.message}.",
+                          f"write it as {sub.signature()}.")]
+    errors = []
+    for prm in b.subtask.params:
+        if prm.name in r.absent:
+            cls, allowed = "|".join(prm.classes), env_members(env_objects, prm.classes)
+            errors.append(PlanError(ErrorKind.HALLUCINATION, i, f"{step.text()}: '{b.values[prm.name]}' is not an "
+                                    f"object of class {cls} in this scene.",
+                                    f"use one of the {cls} objects: {_listing(allowed) or '(none)'}."))
+    if r.edge is False:
+        succ = domain.start_subtasks if prev is None else domain.successors.get(prev.action, ())
+        what = "The plan cannot start with" if prev is None else f"{step.action} cannot follow {prev.action}:"
+        where = "start with" if prev is None else f"after {prev.action} use"
+        label = {s.name: s.label for s in domain.subtasks}
+        errors.append(PlanError(ErrorKind.TRANSITION, i, f"{what} {step.text()} (no such edge in the task graph).",
+                                f"{where} one of: {', '.join(f'{n} [{label[n]}]' for n in succ)}."))
+    if r.unmet and not r.absent:
+        lit = r.unmet[0]
+        fixes = _establishers(domain, lit, b.values)
+        fix = f"first add a step such as {' or '.join(fixes)}." if fixes else "reorder the steps."
+        errors.append(PlanError(ErrorKind.PRECONDITION, i, f"{step.text()} needs '{_gloss(domain, lit, b.values)}', "
+                                "which does not hold at this point.", fix))
+    return errors
 
 
 def verify_steps(domain: Domain, steps: Sequence[Step], env_objects: Mapping[str, Iterable[str]],
                  extra_state: Iterable[tuple[str, ...]] = ()) -> Verification:
-    """Node-, edge- and state-level verification of a parsed plan."""
+    """Node-, edge- and state-level verification of a parsed plan: a reading of its simulate() trace."""
     if not steps:
-        return Verification((), (PlanError("empty", 0, "The plan has no steps.",
-                                           "list the subtasks that complete the instruction."),),
-                            node_ok=False)
-    errors: list[PlanError] = []
-    node_ok = edge_ok = state_ok = True
-    state: State = initial_state(domain, env_objects, extra_state)
-    prev: str | None = None
-    label = {s.name: s.label for s in domain.subtasks}
-    for i, step in enumerate(steps, 1):
-        b = bind(domain, step)
-        if isinstance(b, str):
-            node_ok = False
-            if step.action not in domain.subtask_by_name:
-                errors.append(PlanError("hallucination", i, f"'{step.action}' is not a subtask.",
-                                        f"use one of: {', '.join(s.name for s in domain.subtasks)}."))
-                prev = None
-            else:
-                sub = domain.subtask_by_name[step.action]
-                errors.append(PlanError("arg_count", i, f"{step.text()}: {b}.", f"write it as {sub.signature()}."))
-                prev = step.action
-            continue
-        node_errs = _check_node(domain, i, step, b, env_objects)
-        node_ok = node_ok and not node_errs
-        errors += node_errs
-        succ = domain.start_subtasks if i == 1 else domain.successors.get(prev, ()) if prev else None
-        if succ is not None and step.action not in succ:
-            edge_ok = False
-            what = "The plan cannot start with" if i == 1 else f"{step.action} cannot follow {prev}:"
-            where = "start with" if i == 1 else f"after {prev} use"
-            errors.append(PlanError("transition", i, f"{what} {step.text()} (no such edge in the task graph).",
-                                    f"{where} one of: {', '.join(f'{n} [{label[n]}]' for n in succ)}."))
-        missing = [] if node_errs else unmet(state, b.subtask.pre, b.values)
-        if missing:
-            state_ok = False
-            lit = missing[0]
-            fixes = _establishers(domain, lit, b.values)
-            fix = f"first add a step such as {' or '.join(fixes)}." if fixes else "reorder the steps."
-            errors.append(PlanError("precondition", i, f"{step.text()} needs '{_gloss(domain, lit, b.values)}', "
-                                    "which does not hold at this point.", fix))
-        state = apply(state, b)
-        prev = step.action
-    return Verification(tuple(steps), tuple(errors), True, node_ok, edge_ok, state_ok)
+        return Verification((), (PlanError(ErrorKind.EMPTY, 0, "The plan has no steps.",
+                                           "list the subtasks that complete the instruction."),))
+    trace = simulate(domain, env_objects, steps, extra=extra_state)
+    errors = [e for r in trace.steps
+              for e in _step_errors(domain, env_objects, r, steps[r.index - 1] if r.index else None)]
+    return Verification(tuple(steps), tuple(errors), trace)
 
 
 def verify_completion(domain: Domain, parsed: ParsedCompletion, env_objects: Mapping[str, Iterable[str]],
@@ -178,10 +209,9 @@ def verify_completion(domain: Domain, parsed: ParsedCompletion, env_objects: Map
     if not parsed.ok:
         fix = 'answer exactly <think>...</think><answer>{"high_level": ["Action(Arg, ...)", ...]}</answer>.'
         detail = parsed.detail.rstrip(".") + "."
-        err = PlanError("parsing", 0, f"Output format error ({parsed.error or 'step'}): {detail}", fix)
+        err = PlanError(ErrorKind.PARSING, 0, f"Output format error ({parsed.error or 'step'}): {detail}", fix)
         if parsed.steps:
             inner = verify_steps(domain, parsed.steps, env_objects, extra_state)
-            return Verification(inner.steps, (err, *inner.errors), False, inner.node_ok, inner.edge_ok,
-                                inner.state_ok)
-        return Verification((), (err,), False, False, False, False)
+            return Verification(inner.steps, (err, *inner.errors), inner.trace)
+        return Verification((), (err,))
     return verify_steps(domain, parsed.steps, env_objects, extra_state)

@@ -13,17 +13,7 @@ from collections.abc import Sequence
 from compiler.ir import Domain
 from graphthink.plan import Step
 from graphthink.planner.verify import verify_steps
-from graphthink.semantics import EnvObjects, State, apply, bind, initial_state
-
-
-def state_after(domain: Domain, env_objects: EnvObjects, steps: Sequence[Step]) -> State:
-    """The believed state after `steps` (steps that do not bind are skipped)."""
-    state = initial_state(domain, env_objects)
-    for step in steps:
-        b = bind(domain, step)
-        if not isinstance(b, str):
-            state = apply(state, b)
-    return state
+from graphthink.semantics import EnvObjects
 
 
 def check_revision(domain: Domain, env_objects: EnvObjects, done: Sequence[Step],

@@ -23,9 +23,10 @@ from dataclasses import dataclass, field
 from compiler.ir import Domain
 from graphthink.memory.memory import SceneGraphMemory
 from graphthink.plan import Step
-from graphthink.replanning.check import check_revision, state_after
+from graphthink.replanning.check import check_revision
 from graphthink.replanning.decision import LOW_LEVEL_ERROR, Trigger
 from graphthink.semantics import bind
+from graphthink.simulate import simulate
 
 SURFACES = ("CounterTop", "DiningTable", "SideTable", "CoffeeTable", "Desk", "Shelf", "Dresser", "Bed", "Sofa")
 
@@ -125,13 +126,13 @@ def _places_for(ctx: RuleContext, obj: str) -> list[str]:
 
 
 def _held(ctx: RuleContext) -> str | None:
-    state = state_after(ctx.domain, ctx.env_objects, ctx.done)
+    state = simulate(ctx.domain, ctx.env_objects, ctx.done).final
     return next((a[1] for a, _ in state.atoms if a[0] == "holding"), None)
 
 
 def _main_object(ctx: RuleContext, step: Step) -> str:
-    b = bind(ctx.domain, step)
-    if isinstance(b, str) or not b.subtask.params:
+    b = bind(ctx.domain, step).binding
+    if b is None or not b.subtask.params:
         return step.args[0] if step.args else ""
     return b.values[b.subtask.params[0].name]
 

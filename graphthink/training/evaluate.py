@@ -53,7 +53,7 @@ def evaluate_model(domain: Domain, model: str | None, rows: list[dict], max_new_
     """{"summary": {...}, "records": [...]} for `model` (None: the bundled base model) on `rows`: the planner's
     first attempt, or with `assistant_prefix` greedy outputs from the prefilled prompt, judged the same way."""
     from graphthink.plan import parse_completion
-    from graphthink.planner.evaluate import judge
+    from graphthink.planner.evaluate import record
     from graphthink.planner.verify import verify_completion
 
     if assistant_prefix:
@@ -77,7 +77,7 @@ def evaluate_model(domain: Domain, model: str | None, rows: list[dict], max_new_
     records = []
     for row, raw, rw in zip(rows, raws, rewards, strict=True):
         ver = verify_completion(domain, parse_completion(raw), row["env_objects"])
-        records.append({"id": row.get("id"), "task_type": row.get("task_type"), **judge(domain, row, ver),
+        records.append({"id": row.get("id"), "task_type": row.get("task_type"), **record(domain, row, ver),
                         "parse_ok": ver.parse_ok, "rewards": dict(zip(COMPONENTS, rw, strict=True)), "raw": raw[:400]})
     n = len(records)
 

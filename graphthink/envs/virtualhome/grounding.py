@@ -19,7 +19,7 @@ from pathlib import Path
 from compiler.ir import Domain
 from graphthink.envs.virtualhome.resources import identifier
 from graphthink.plan import Step
-from graphthink.semantics import bind
+from graphthink.semantics import BindStatus, bind
 
 TARGET = "virtualhome"
 NAMES_JSON = Path(__file__).resolve().parents[3] / "domains" / "data" / "virtualhome_names.json"
@@ -110,10 +110,11 @@ class Grounder:
 def expand(domain: Domain, step: Step, index: int, grounder: Grounder,
            held: frozenset[int] = frozenset()) -> list[Line]:
     """The script lines of one plan step (its `translate virtualhome` expansion), grounded in the current state."""
-    binding = bind(domain, step)
-    if isinstance(binding, str):
-        category = "hallucination" if binding.startswith("unknown subtask") else "argument_count"
-        raise GroundingError(category, binding)
+    bound = bind(domain, step)
+    binding = bound.binding
+    if binding is None:
+        category = "hallucination" if bound.status is BindStatus.UNKNOWN_SUBTASK else "argument_count"
+        raise GroundingError(category, bound.message)
     tr = domain.translations.get(TARGET, {}).get(step.action)
     if tr is None:
         raise GroundingError("hallucination", f"'{step.action}' has no translation to {TARGET}")
