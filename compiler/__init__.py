@@ -6,13 +6,14 @@ from pathlib import Path
 
 from compiler.diagnostics import CompileError, Diagnostic
 from compiler.ir import Domain
-from compiler.loader import load_program
-from compiler.semantic import analyze
 from compiler.version import COMPILER_VERSION
 
 
 def check_file(path: str | Path) -> tuple[Domain | None, list[Diagnostic], dict[str, str]]:
     """Compile `path`; return the domain (None on errors), every diagnostic and the source texts."""
+    from compiler.loader import load_program  # the parser (lark) loads here, so the IR imports alone
+    from compiler.semantic import analyze
+
     program = load_program(path)
     domain, diags = analyze(program)
     return domain, diags, program.texts

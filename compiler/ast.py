@@ -121,8 +121,6 @@ class SubtaskDecl:
     pre: tuple[Literal, ...]
     post: tuple[Literal, ...]
     span: Span
-    pre_clauses: int = 0
-    post_clauses: int = 0
 
 
 @dataclass(frozen=True)

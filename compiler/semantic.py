@@ -175,11 +175,11 @@ class Analyzer:
     def check_literal(self, lit: ast.Literal, params: dict[str, ast.Param], where: str) -> None:
         pred = self.scope.predicates.get(lit.predicate)
         if pred is None:
-            params = f"({', '.join(chr(120 + i) for i in range(len(lit.args)))})" if lit.args else ""
+            sig = f"({', '.join(chr(120 + i) for i in range(len(lit.args)))})" if lit.args else ""
             self.error("E102", f"undefined predicate '{lit.predicate}' in {where}", lit.span,
                        expected="a declared predicate", found=lit.predicate,
                        suggestion=did_you_mean(lit.predicate, self.scope.predicates)
-                       or f"declare it: predicate {lit.predicate}{params}")
+                       or f"declare it: predicate {lit.predicate}{sig}")
         elif len(pred.params) != len(lit.args):
             self.error("E201", f"predicate '{lit.predicate}' takes {len(pred.params)} argument(s), "
                        f"{len(lit.args)} given in {where}", lit.span,

@@ -285,18 +285,12 @@ class _Builder:
         name, *rest = n.children
         params = [c for c in rest if isinstance(c, Tree) and c.data == "param"]
         template = next((c for c in rest if isinstance(c, Token) and c.type == "STRING"), None)
-        pre, post, n_pre, n_post = [], [], 0, 0
+        pre, post = [], []
         for clause in rest:
             if isinstance(clause, Tree) and clause.data in ("pre_clause", "post_clause"):
-                lits = self.literals(clause.children[0])
-                if clause.data == "pre_clause":
-                    pre += lits
-                    n_pre += 1
-                else:
-                    post += lits
-                    n_post += 1
+                (pre if clause.data == "pre_clause" else post).extend(self.literals(clause.children[0]))
         return ast.SubtaskDecl(str(name), self.params(params), self.string(template), tuple(pre), tuple(post),
-                               self.span(name), n_pre, n_post)
+                               self.span(name))
 
     def literals(self, n: Tree) -> list[ast.Literal]:
         return [self.literal(c) for c in n.children if isinstance(c, Tree)]

@@ -57,7 +57,6 @@ NOT_FOUND = "not_found"  # the object exists but the bounded search did not find
 EFFECT_MISSING = "effect_missing"  # the actions ran but the subtask's effect did not happen (e.g. not heatable)
 BUDGET = "budget"  # the step budget ran out
 BAD_STEP = "bad_step"  # the step does not bind to a subtask (unknown name, wrong arity, no translation)
-EVENT_KINDS = (LOW_LEVEL_ERROR, NOT_FOUND, EFFECT_MISSING, BUDGET, BAD_STEP)
 _CHECKED_EFFECTS = ("hot", "cold", "clean", "sliced", "is_on")
 
 # Failure categories of a plan (the paper's error rates: MSR missing step, WTR wrong transfer/order, AER

@@ -21,7 +21,6 @@ import jinja2
 from compiler.ir import Domain, Literal, Subtask, TaskType
 
 STRATEGIES = ("task_graph", "zero_shot", "few_shot", "cot", "rag")
-PLAN_CLASSES = ("obj", "rec", "mov", "spec")
 OUTPUT_FORMAT = '<think>reasoning</think><answer>{"high_level": ["Action(Arg, ...)", ...]}</answer>'
 
 _ENV = jinja2.Environment(undefined=jinja2.StrictUndefined, keep_trailing_newline=True, autoescape=False)
@@ -61,15 +60,6 @@ def action_lines(domain: Domain) -> list[str]:
     for s in domain.subtasks:
         gloss = s.template.replace("{", "").replace("}", "")
         out.append(f"{s.signature()}: {gloss}" if gloss else s.signature())
-    return out
-
-
-def default_lines(domain: Domain) -> list[str]:
-    out = []
-    for s in domain.subtasks:
-        for p in s.params:
-            if p.default is not None:
-                out.append(f"{s.name}: {p.name} defaults to {p.default}")
     return out
 
 

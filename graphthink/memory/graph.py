@@ -12,7 +12,6 @@ from dataclasses import dataclass, field
 
 AGENT = "agent"
 LOCATION_RELATIONS = ("in", "on", "held")
-RELATIONS = (*LOCATION_RELATIONS, "near")
 
 
 @dataclass(frozen=True)
