@@ -11,7 +11,7 @@ world's where it ran the plan, else the simulator's); `success` is the planner's
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 from enum import Enum
 
 from compiler.ir import Domain
@@ -86,6 +86,13 @@ class Judgement:
 
     def to_json(self) -> dict:
         return {k: v.value if isinstance(v, Enum) else v for k, v in asdict(self).items()}
+
+    @classmethod
+    def from_json(cls, d: Mapping) -> Judgement:
+        """From `to_json` output (keys beyond the fields, such as a record's own, are ignored)."""
+        values = {f.name: d[f.name] for f in fields(cls) if f.name in d}
+        return cls(**{**values, "plan": tuple(values["plan"]), "executed_in": ExecutedIn(values["executed_in"]),
+                      "judged_by": JudgedBy(values["judged_by"])})
 
 
 def _message(trace: Trace) -> str:

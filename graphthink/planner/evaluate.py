@@ -21,7 +21,8 @@ from pathlib import Path
 from compiler.backends.prompt import STRATEGIES
 from compiler.ir import Domain
 from graphthink.domain import REPO_ROOT, load_domain
-from graphthink.eval.judge import judge
+from graphthink.eval.judge import Judgement, judge
+from graphthink.eval.judge import summarize as summarize_judgements
 from graphthink.planner.backends import Backend
 from graphthink.planner.core import Planner, PlanResult
 from graphthink.planner.prompting import load_examples
@@ -65,15 +66,14 @@ def evaluate(backend: Backend, rows: list[dict], strategy: str, constrained: boo
 
 
 def summarize(records: list[dict]) -> dict:
+    """Percentages per stage (first attempt, final plan) from the one judge's summary, plus iterations and time."""
     n = len(records)
-
-    def rate(stage: str, key: str) -> float:
-        return 100.0 * sum(r[stage][key] for r in records) / n if n else 0.0
-
-    return {"n": n, "gpr_first": rate("first", "graph_ok"), "sr_first": rate("first", "success"),
-            "gpr_final": rate("final", "graph_ok"), "sr_final": rate("final", "success"),
-            "gt_first": rate("first", "gt_match"), "gt_final": rate("final", "gt_match"),
-            "iterations": statistics.mean(r["iterations"] for r in records) if n else 0.0,
+    out: dict = {"n": n}
+    for stage in ("first", "final"):
+        s = summarize_judgements([Judgement.from_json(r[stage]) for r in records])
+        out |= {f"gpr_{stage}": 100.0 * s["gpr"], f"sr_{stage}": 100.0 * s["accuracy"],
+                f"gt_{stage}": 100.0 * s["gt_match"]}
+    return {**out, "iterations": statistics.mean(r["iterations"] for r in records) if n else 0.0,
             "seconds_first": statistics.median(r["first_seconds"] for r in records) if n else 0.0,
             "seconds_final": statistics.median(r["seconds"] for r in records) if n else 0.0}
 
