@@ -51,10 +51,11 @@ def write_ir_files(domain: Domain, out: Path) -> list[str]:
 
 
 def sources_unchanged(manifest_path: Path) -> bool:
-    """True when the manifest's compiler version and every recorded source hash still match."""
+    """True when the manifest's compiler and IR schema versions and every recorded source hash still match."""
     try:
         manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
-        if manifest.get("compiler_version") != COMPILER_VERSION:
+        if (manifest.get("compiler_version"), manifest.get("ir_schema_version")) != (COMPILER_VERSION,
+                                                                                     IR_SCHEMA_VERSION):
             return False
         return all(Path(s["path"]).is_file() and _sha(Path(s["path"])) == s["sha256"] for s in manifest["sources"])
     except (OSError, ValueError, KeyError, TypeError):

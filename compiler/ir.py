@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from functools import cached_property
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-IR_SCHEMA_VERSION = "1.0"
+IR_SCHEMA_VERSION = "1.1"  # 1.1: the start set is stored (`start_subtasks`), references checked on load
 
 
 class Model(BaseModel):
@@ -156,6 +156,25 @@ class Domain(Model):
     targets: tuple[Target, ...] = ()
     translations: dict[str, dict[str, Translation]] = Field(default_factory=dict)
     tasks: tuple[TaskType, ...] = ()
+    start_subtasks: tuple[str, ...]  # subtasks whose preconditions the initial state allows (computed by gtc)
+
+    @model_validator(mode="after")
+    def _references(self) -> Domain:
+        """Every subtask, meta-class and predicate a part of the IR names is declared in it."""
+        subs, classes = {s.name for s in self.subtasks}, {m.name for m in self.metaclasses}
+        preds = {p.name for p in self.predicates}
+        named = {"subtask": [*self.start_subtasks, *(x for e in self.edges for x in (e.source, e.target)),
+                             *(t for table in self.translations.values() for t in table),
+                             *(c.subtask for t in self.tasks for c in t.critical)],
+                 "meta-class": [c for s in (*self.subtasks, *self.tasks) for p in s.params for c in p.classes],
+                 "predicate": [lit.predicate for lit in (*self.init, *(x for s in self.subtasks for x in s.pre),
+                                                         *(x for s in self.subtasks for x in s.post),
+                                                         *(x for t in self.tasks for x in t.goal))]}
+        for kind, known in (("subtask", subs), ("meta-class", classes), ("predicate", preds)):
+            bad = sorted(set(named[kind]) - known)
+            if bad:
+                raise ValueError(f"the IR names undeclared {kind}(s): {', '.join(bad)}")
+        return self
 
     @cached_property
     def subtask_by_name(self) -> dict[str, Subtask]:
@@ -179,13 +198,6 @@ class Domain(Model):
         for e in self.edges:
             out[e.source].append(e.target)
         return {k: tuple(v) for k, v in out.items()}
-
-    @cached_property
-    def start_subtasks(self) -> tuple[str, ...]:
-        """Subtasks whose preconditions can hold in the declared initial state."""
-        from compiler.taskgraph import start_nodes
-
-        return tuple(start_nodes(self))
 
     @cached_property
     def derived_suffixes(self) -> tuple[str, ...]:

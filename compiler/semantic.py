@@ -410,12 +410,12 @@ class Analyzer:
                                                                   description=a.description)
                                                   for a in acts.values()))
                           for n, acts in sc.targets.items()),
-            translations=translations, tasks=tuple(tasks))
+            translations=translations, tasks=tuple(tasks), start_subtasks=())
 
     def graph_warnings(self, domain: ir.Domain) -> None:
         sc = self.scope
         succ = domain.successors
-        seen = set(start_nodes(domain))
+        seen = set(domain.start_subtasks)
         queue = deque(seen)
         while queue:
             for nxt in succ[queue.popleft()]:
@@ -479,6 +479,7 @@ def analyze(program: Program) -> tuple[ir.Domain | None, list[Diagnostic]]:
     if any(d.is_error for d in an.diags):
         return None, an.diags
     domain = an.lower()
+    domain = domain.model_copy(update={"start_subtasks": tuple(start_nodes(domain))})
     if not domain.start_subtasks:
         span = an.scope.domain.span if an.scope.domain else ast.Span(program.root, 1, 1)
         what = "declares no subtasks" if not domain.subtasks else "has no subtask whose preconditions 'init' allows"

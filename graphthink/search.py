@@ -182,9 +182,9 @@ class SearchProblem:
         return -(-units // self.goal_k) + -(-len(own) // k)
 
     def unmet(self, state: State) -> int:
+        """Goal units that do not hold (GoalAtom.units - achieved)."""
         counts = dict(state[0])
-        return sum(max(0, g.count - counts.get(g.atom, 0)) if g.positive else int(counts.get(g.atom, 0) > 0)
-                   for g in self.goal)
+        return sum(g.units - g.achieved(counts) for g in self.goal)
 
 
 def make_problem(domain: Domain, env_objects: EnvObjects, goal: Sequence[GoalAtom],

@@ -65,8 +65,9 @@ class GoalAtom:
         """What the goal-condition rate counts: `count` for a positive atom, 1 for a negative one."""
         return self.count if self.positive else 1
 
-    def achieved(self, state: State) -> int:
-        have = state.counts().get(self.atom, 0)
+    def achieved(self, counts: Mapping[Atom, int]) -> int:
+        """Goal units that hold given the atom counts of a state."""
+        have = counts.get(self.atom, 0)
         return min(have, self.count) if self.positive else int(have == 0)
 
     def to_json(self) -> dict:
@@ -109,8 +110,9 @@ class GoalCheck:
 
 
 def check_goal(goal: Sequence[GoalAtom], state: State) -> GoalCheck:
-    return GoalCheck(tuple(goal), tuple(g for g in goal if g.achieved(state) < g.units),
-                     sum(g.achieved(state) for g in goal))
+    counts = state.counts()
+    return GoalCheck(tuple(goal), tuple(g for g in goal if g.achieved(counts) < g.units),
+                     sum(g.achieved(counts) for g in goal))
 
 
 @dataclass(frozen=True)

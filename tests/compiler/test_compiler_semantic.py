@@ -20,3 +20,24 @@ def test_importing_the_ir_does_not_import_the_parser():
     code = ("import sys, compiler.ir, graphthink.simulate, graphthink.planner.verify; "
             "sys.exit(1 if 'lark' in sys.modules or 'compiler.loader' in sys.modules else 0)")
     assert subprocess.run([sys.executable, "-c", code], timeout=120).returncode == 0
+
+
+def test_the_ir_stores_its_start_set_and_checks_references(tmp_path):
+    import json
+
+    import pytest
+    from pydantic import ValidationError
+
+    from compiler import compile_file
+    from compiler.ir import IR_SCHEMA_VERSION, Domain
+    from compiler.taskgraph import start_nodes
+
+    domain = compile_file(Path(__file__).resolve().parents[2] / "domains" / "alfred.gt")
+    assert domain.schema_version == IR_SCHEMA_VERSION and list(domain.start_subtasks) == start_nodes(domain)
+    data = json.loads(domain.to_json())
+    assert Domain.model_validate(data).start_subtasks == domain.start_subtasks
+    with pytest.raises(ValidationError, match="start_subtasks"):  # a schema 1.0 IR has no start set
+        Domain.model_validate({k: v for k, v in data.items() if k != "start_subtasks"})
+    data["edges"][0]["target"] = "Teleport"
+    with pytest.raises(ValidationError, match=r"undeclared subtask.*Teleport"):
+        Domain.model_validate(data)
