@@ -122,10 +122,3 @@ def apply(state: State, binding: Binding) -> State:
         atom = lit.ground(binding.values)
         counts[atom] = counts.get(atom, 0) + 1 if lit.positive else 0
     return State.of(counts)
-
-
-def goal_unmet(domain: Domain, task_name: str, task_args: Mapping[str, str], state: State) -> list[Literal]:
-    """Goal literals of a task type (bound to `task_args`) that do not hold in `state`."""
-    task = domain.task_by_name[task_name]
-    values = {p.name: task_args.get(p.name, p.default or "") for p in task.params}
-    return unmet(state, task.goal, values)
