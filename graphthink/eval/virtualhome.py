@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from compiler.ir import Domain
 from graphthink.datasets.virtualhome import VHTask
@@ -39,8 +40,9 @@ def oracle_plan_fn(domain: Domain) -> PlanFn:
 
 
 def llm_plan_fn(domain: Domain, train: Sequence[VHTask], backend, strategy: str, constrained: bool,
-                verify: bool, k: int = 2) -> PlanFn:
-    """The LLM planner as a PlanFn (rag/few_shot examples from the train split, in `domain`'s names)."""
+                verify: bool, k: int = 2, **planner_opts: Any) -> PlanFn:
+    """The LLM planner as a PlanFn (rag/few_shot examples from the train split, in `domain`'s names;
+    `planner_opts` such as max_iterations, max_new_tokens go to graphthink.planner.Planner)."""
     from graphthink.planner import Planner
     from graphthink.planner.prompting import Example
 
@@ -48,7 +50,7 @@ def llm_plan_fn(domain: Domain, train: Sequence[VHTask], backend, strategy: str,
     if strategy in ("rag", "few_shot"):
         examples = [Example(t.instruction, t.gt_plan, planner_view(domain, t)[0]) for t in train]
     planner = Planner(domain, backend, strategy=strategy, constrained=constrained, verify=verify,
-                      examples=examples, k=k)
+                      examples=examples, k=k, **planner_opts)
 
     def plan_fn(task: VHTask):
         env, initial = planner_view(domain, task)

@@ -82,36 +82,19 @@ def cmd_gt(args: argparse.Namespace) -> int:
 
 
 def cmd_eval(args: argparse.Namespace) -> int:
-    from graphthink.datasets.virtualhome import load_tasks, split, subsample
+    """As `graphthink eval --env virtualhome --planner llm`, for several domain variants side by side."""
     from graphthink.domain import load_domain
-    from graphthink.envs.virtualhome.evaluate import evaluate, planner_view, summarize, write_report
-    from graphthink.planner import Planner, make_backend
-    from graphthink.planner.prompting import Example
+    from graphthink.envs.virtualhome.evaluate import evaluate, summarize, write_report
+    from graphthink.eval.virtualhome import llm_plan_fn, vh_tasks
+    from graphthink.planner import make_backend
 
-    train, test = split(load_tasks(), args.test_fraction, args.seed)
-    tasks = subsample(test, args.n, args.seed) if args.n else test
+    train, tasks = vh_tasks(args.n or None, args.seed, args.test_fraction)
     domains = {path: load_domain(path) for path in args.domain}  # bad domains fail before the model loads
     backend = make_backend(args.backend, args.model)
     results = {}
     for path, domain in domains.items():
-        examples = None
-        if args.strategy in ("rag", "few_shot"):
-            examples = []
-            for t in train:
-                env, _ = planner_view(domain, t)
-                examples.append(Example(t.instruction, t.gt_plan, env))
-        planner = Planner(domain, backend, strategy=args.strategy, constrained=args.constrained,
-                          verify=not args.no_verify, max_iterations=args.max_iterations,
-                          max_new_tokens=args.max_new_tokens, examples=examples, k=args.k)
-
-        def plan_fn(task, planner=planner, domain=domain):
-            env, initial = planner_view(domain, task)
-            try:
-                res = planner.plan(task.instruction, env, extra_state=initial)
-            except ValueError as err:  # no subtask of the domain can take the task's objects
-                return [], f"unsupported: {err}"
-            return res.plan, ("" if res.plan else "parsing: the planner's output has no parsable steps")
-
+        plan_fn = llm_plan_fn(domain, train, backend, args.strategy, args.constrained, not args.no_verify, k=args.k,
+                              max_iterations=args.max_iterations, max_new_tokens=args.max_new_tokens)
         results[Path(path).stem] = evaluate(domain, tasks, plan_fn, name=Path(path).stem)
     write_report(Path(args.out), results)
     for name, js in results.items():
