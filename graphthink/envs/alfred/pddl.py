@@ -16,6 +16,7 @@ import itertools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 from compiler.ir import Literal
 from graphthink.envs.alfred.data import REPO_ROOT
@@ -356,12 +357,12 @@ class Validator:
                                for a in task.plan])
         return p, plan
 
-    def validate(self, task: PddlTask) -> tuple[bool, str]:
+    def validate(self, task: PddlTask) -> PddlVerdict:
         """(valid, reason): valid when every action is applicable in turn and the goal holds at the end."""
         p, plan = self.build(task)
         return _verdict(self.validator.validate(p, plan))
 
-    def validate_text(self, task: PddlTask, workdir: Path) -> tuple[bool, str]:
+    def validate_text(self, task: PddlTask, workdir: Path) -> PddlVerdict:
         """The slow path through files: write problem.pddl and plan.txt, parse both with PDDLReader, validate."""
         from unified_planning.io import PDDLReader
 
@@ -374,10 +375,18 @@ class Validator:
         return _verdict(self.validator.validate(p, plan))
 
 
-def _verdict(res) -> tuple[bool, str]:  # res: unified_planning ValidationResult
+class PddlVerdict(NamedTuple):
+    """unified-planning's ValidationResult, read: `valid`, else `reason` (the FailedValidationReason, or the
+    status when there is none, in lower case; `: <action>` names the inapplicable action)."""
+
+    valid: bool
+    reason: str = ""
+
+
+def _verdict(res) -> PddlVerdict:  # res: unified_planning ValidationResult
     if res.status.name == "VALID":
-        return True, ""
-    reason = res.reason.name if res.reason is not None else res.status.name
+        return PddlVerdict(True)
+    reason = (res.reason.name if res.reason is not None else res.status.name).lower()
     if res.inapplicable_action is not None:
-        return False, f"{reason.lower()}: {res.inapplicable_action}"
-    return False, reason.lower()
+        return PddlVerdict(False, f"{reason}: {res.inapplicable_action}")
+    return PddlVerdict(False, reason)
