@@ -172,7 +172,8 @@ class Analyzer:
                                expected=f"a member of {'|'.join(prm.classes)}", found=prm.default,
                                suggestion=did_you_mean(prm.default, members))
 
-    def check_literal(self, lit: ast.Literal, params: dict[str, ast.Param], where: str) -> None:
+    def check_literal(self, lit: ast.Literal, params: dict[str, ast.Param], where: str, effect: bool = False) -> None:
+        """`effect`: the literal is an effect, so a negative one may name `_` (`not in(o, _)`: o is in nothing)."""
         pred = self.scope.predicates.get(lit.predicate)
         if pred is None:
             sig = f"({', '.join(chr(120 + i) for i in range(len(lit.args)))})" if lit.args else ""
@@ -186,12 +187,14 @@ class Analyzer:
                        expected=f"{lit.predicate}({', '.join(pred.params)})",
                        found=f"{lit.predicate}({', '.join(t.text() for t in lit.args)})")
         for term in lit.args:
-            self.check_term(term, params, where)
+            self.check_term(term, params, where, wildcard=effect and not lit.positive)
 
     def check_term(self, term: ast.Term, params: dict[str, ast.Param], where: str, wildcard: bool = False) -> None:
         if term.is_wildcard:
             if not wildcard:
-                self.error("E104", f"'_' is only allowed in critical subtasks, not in {where}", term.span)
+                self.error("E104", f"'_' is only allowed in critical subtasks and negative effects, not in {where}",
+                           term.span, expected="a parameter or a meta-class member", found="_",
+                           suggestion="'_' may stand in 'critical' steps and in 'not' effects (not in(o, _))")
             return
         if term.suffix and term.name not in params:
             self.error("E104", f"derived name '{term.text()}' needs a parameter before '+'", term.span,
@@ -238,7 +241,7 @@ class Analyzer:
             for lit in sub.pre:
                 self.check_literal(lit, params, f"the preconditions of '{sub.name}'")
             for lit in sub.post:
-                self.check_literal(lit, params, f"the effects of '{sub.name}'")
+                self.check_literal(lit, params, f"the effects of '{sub.name}'", effect=True)
             self.check_template(sub.template, params, sub.span, f"subtask '{sub.name}'")
             self.check_contradictions(sub)
         for lit in self.scope.init:
@@ -443,6 +446,12 @@ class Analyzer:
             if s.name not in can_finish:
                 self.warn("W702", f"subtask '{s.name}' cannot lead to completion of any task", decl.span,
                           expected="a path to a subtask that achieves a task goal", found="none")
+        if not sc.init and sc.domain is not None:
+            n = len(domain.start_subtasks)
+            self.warn("W704", f"domain '{domain.name}' has no 'init': nothing is known to hold at the start, so "
+                      f"{n} of {len(domain.subtasks)} subtasks are start nodes", sc.domain.span,
+                      expected="an 'init' line with the facts that hold at the start", found="no 'init'",
+                      suggestion="add e.g. 'init hand_empty'")
         for target in domain.translations:
             for s in domain.subtasks:
                 if s.name not in domain.translations[target]:

@@ -14,7 +14,10 @@ meta-classes, and its preconditions hold. The edge check (the first step a start
 edge of the task graph) is recorded per step but does not stop the state: the graph and the state are two
 readings. A step that cannot run still progresses the state (its effects apply), so one error does not hide the
 next; with `repair=True` its unmet preconditions are first assumed (counted once, as the fidelity metrics want).
-Effects apply in order, generically: a positive literal adds one count to its atom, a negative one clears it.
+Effects apply through `semantics.apply`: deletes first, then adds; a positive literal adds one count to its
+atom, a negative one clears it, and a wildcard negative one (`not in(o, _)`) takes one instance of `o` out (see
+graphthink.semantics). A counted goal literal (`in(o, r) * 2`) says the scene has that many `o`s: `simulate`
+with a goal adds their `exists(o)` atoms to the initial state (`semantics.instance_atoms`).
 """
 
 from __future__ import annotations
@@ -27,7 +30,19 @@ from itertools import product
 
 from compiler.ir import Domain, Literal
 from graphthink.plan import Step
-from graphthink.semantics import Atom, BindResult, BindStatus, EnvObjects, State, apply, bind, initial_state, unmet
+from graphthink.semantics import (
+    Atom,
+    BindResult,
+    BindStatus,
+    EnvObjects,
+    State,
+    apply,
+    bind,
+    class_members,
+    initial_state,
+    instance_atoms,
+    unmet,
+)
 
 
 class StepStatus(str, Enum):
@@ -204,10 +219,11 @@ class Simulator:
         return Cursor(self.initial)
 
     def members(self, classes: Sequence[str]) -> tuple[str, ...]:
-        """Scene objects of any of `classes`, sorted."""
+        """Scene objects of any of `classes` (`semantics.class_members`: listed under one of them, or a domain
+        member of one of them listed under any class), sorted."""
         key = tuple(classes)
         if key not in self._members:
-            self._members[key] = tuple(sorted({o for c in key for o in self.env_objects.get(c, ())}))
+            self._members[key] = tuple(sorted(class_members(self.domain, self.env_objects, key)))
         return self._members[key]
 
     def step(self, cursor: Cursor, step: Step, repair: bool = False) -> tuple[Cursor, StepResult]:
@@ -282,10 +298,18 @@ class Simulator:
         return frozenset(s.action for s in self.executable(cursor))
 
 
+def goal_instances(goal: Sequence[GoalAtom] | None, extra: Iterable[Atom] = ()) -> list[Atom]:
+    """The `exists(o)` atoms a goal's counted literals imply (`semantics.instance_atoms`), less those in `extra`."""
+    have = set(extra)
+    return [a for a in instance_atoms((g.atom, g.count, g.positive) for g in goal or ()) if a not in have]
+
+
 def simulate(domain: Domain, env_objects: EnvObjects, steps: Sequence[Step], goal: Sequence[GoalAtom] | None = None,
              *, extra: Iterable[Atom] = (), repair: bool = False) -> Trace:
-    """Simulate `steps` from the scene's initial state (plus `extra` atoms); check `goal` at the end."""
-    return Simulator(domain, env_objects, extra).run(steps, goal, repair)
+    """Simulate `steps` from the scene's initial state (plus `extra` atoms and the goal's instances, see
+    `goal_instances`); check `goal` at the end."""
+    extra = tuple(extra)
+    return Simulator(domain, env_objects, (*goal_instances(goal, extra), *extra)).run(steps, goal, repair)
 
 
 def next_steps(domain: Domain, env_objects: EnvObjects, prefix: Sequence[Step],

@@ -20,7 +20,7 @@ import jinja2
 
 from compiler.ir import Domain, Literal, Subtask, TaskType
 
-STRATEGIES = ("task_graph", "zero_shot", "few_shot", "cot", "rag")
+STRATEGIES = ("task_graph", "compact", "zero_shot", "few_shot", "cot", "rag")
 OUTPUT_FORMAT = '<think>reasoning</think><answer>{"high_level": ["Action(Arg, ...)", ...]}</answer>'
 
 _ENV = jinja2.Environment(undefined=jinja2.StrictUndefined, keep_trailing_newline=True, autoescape=False)
@@ -30,6 +30,18 @@ def plan_classes(domain: Domain) -> list[str]:
     """Meta-classes that subtask parameters use, in declaration order (fixture-only classes are left out)."""
     used = {c for s in domain.subtasks for p in s.params for c in p.classes}
     return [m.name for m in domain.metaclasses if m.name in used]
+
+
+def listed_classes(domain: Domain) -> list[str]:
+    """The plan classes the compact prompt lists: in declaration order, a class whose members all belong to the
+    classes listed before it is a refinement (heatable within obj | mov, knife within obj) and is left out, so
+    each scene object is shown under the classes that define it."""
+    members = {m.name: set(m.members) for m in domain.metaclasses}
+    out: list[str] = []
+    for name in plan_classes(domain):
+        if not out or not members[name] <= set().union(*(members[c] for c in out)):
+            out.append(name)
+    return out
 
 
 # ---------------------------------------------------------------- static parts
@@ -239,10 +251,18 @@ def _escape(text: str) -> str:
     return text.replace("{{", "{ {").replace("{%", "{ %").replace("{#", "{ #")
 
 
+COMPACT_HEADER = "Plan the instruction as {domain} task-graph subtasks."
+
+
 def prompt_template(domain: Domain, strategy: str = "task_graph") -> str:
-    """The jinja2 template text of a strategy's prompt, with the domain-static parts filled in."""
+    """The jinja2 template text of a strategy's prompt, with the domain-static parts filled in.
+
+    `compact` is the trained planner's prompt (~100 tokens): one header line naming the domain, the scene's
+    objects per meta-class and the instruction. The task graph is learnt in training, not restated per call."""
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown prompting strategy {strategy!r}; choose from {', '.join(STRATEGIES)}")
+    if strategy == "compact":
+        return _escape(COMPACT_HEADER.format(domain=domain.name)) + "\n" + _ENV_BLOCK.split("\n", 1)[1]
     graph = strategy == "task_graph"
     parts = [_escape(role_text(domain)), ""]
     parts.append(_escape(_lines("Meta-classes:", class_lines(domain))))

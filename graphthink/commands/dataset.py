@@ -3,37 +3,68 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+from pathlib import Path
+from types import FrameType
 
-NAMES = ("alfred", "long", "novel")
+NAMES = ("alfred", "long", "novel", "composed")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("dataset", help="generate a task dataset (ALFRED splits, long-horizon, novel tasks)",
                        description=__doc__)
     p.add_argument("kind", choices=NAMES, help="alfred: ALFRED's 7 task types; long: 17 composed types "
-                   "(7-12 subtasks); novel: 10 types with alfred_novel.gt's new skills")
+                   "(7-12 subtasks); novel: 10 types with alfred_novel.gt's new skills; composed: 2-3 of the 7 "
+                   "types joined in one train-scene task (training data)")
     p.add_argument("--out", required=True, help="output JSONL file (written atomically)")
-    p.add_argument("--split", default="train", choices=("train", "valid_seen", "valid_unseen"),
-                   help="ALFRED split (alfred only): scenes as ALFRED splits them")
+    p.add_argument("--split", default=None, choices=("train", "valid_seen", "valid_unseen"),
+                   help="ALFRED split (alfred only; default train): scenes as ALFRED splits them")
     p.add_argument("--n", type=int, default=None, help="number of tasks (default: 3500 / 820 / 821, long 1396, "
                    "novel 400)")
     p.add_argument("--seed", type=int, default=0, help="generation seed (same seed, same file)")
+    p.add_argument("--parts", default="1,2,2,3", help="composed: parts per task, in turn (default 1,2,2,3)")
+    p.add_argument("--paraphrase", type=float, default=0.5,
+                   help="composed: share of parts said in our own phrasing (default 0.5)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
 
 
+def _interrupt(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
+
+
 def run(args: argparse.Namespace) -> int:
+    from graphthink.datasets.compose import generate_composed
     from graphthink.datasets.generators import DEFAULT_N, Stats, generate, spec_for
     from graphthink.datasets.rows import write_rows
 
-    name = args.split if args.kind == "alfred" else args.kind
-    n = DEFAULT_N[name] if args.n is None else args.n
+    if args.split is not None and args.kind != "alfred":
+        print(f"graphthink dataset: error: --split applies to 'alfred' only ('{args.kind}' has one fixed scene "
+              "set); drop --split", file=sys.stderr)
+        return 2
+    name = (args.split or "train") if args.kind == "alfred" else args.kind
+    n = (1000 if name == "composed" else DEFAULT_N[name]) if args.n is None else args.n
     if n < 1:
-        print("graphthink dataset: error: --n must be at least 1", file=sys.stderr)
+        print(f"graphthink dataset: error: --n {n}: must be at least 1", file=sys.stderr)
+        return 2
+    if Path(args.out).is_dir():
+        print(f"graphthink dataset: error: --out {args.out}: is a directory; give a .jsonl file path", file=sys.stderr)
         return 2
     stats = Stats()
-    count = write_rows(args.out, generate(spec_for(name), n, args.seed, progress=not args.quiet, stats=stats))
+    signal.signal(signal.SIGTERM, _interrupt)  # as Ctrl-C: the partial temporary file is removed
+    try:
+        parts = tuple(int(x) for x in args.parts.split(","))
+    except ValueError:
+        parts = ()
+    if not parts or not all(1 <= k <= 3 for k in parts) or not 0 <= args.paraphrase <= 1:
+        print("graphthink dataset: error: --parts must list numbers 1-3 (e.g. 2,3) and --paraphrase lie in [0, 1]",
+              file=sys.stderr)
+        return 2
+    rows = generate_composed(n, args.seed, parts, progress=not args.quiet, stats=stats,
+                             paraphrase=args.paraphrase) if name == "composed" else \
+        generate(spec_for(name), n, args.seed, progress=not args.quiet, stats=stats)
+    count = write_rows(args.out, rows)
     rejected = ", ".join(f"{k}: {v}" for k, v in sorted(stats.rejected.items())) or "none"
     print(f"wrote {count} tasks to {args.out} (candidates rejected: {rejected})")
     return 0

@@ -42,6 +42,7 @@ def run_in_world(domain: Domain, floor_plan: str, seed: int, steps: Sequence[Ste
 
 
 def run_in_semantics(domain: Domain, env_objects: EnvObjects, steps: Sequence[Step],
-                     goal: Sequence[GoalAtom]) -> Trace:
-    """The type-level counterpart of run_in_world: the simulate() trace (`success`: every step runs, goal holds)."""
-    return simulate(domain, env_objects, steps, goal)
+                     goal: Sequence[GoalAtom], extra: Sequence[tuple[str, ...]] = ()) -> Trace:
+    """The type-level counterpart of run_in_world: the simulate() trace (`success`: every step runs, goal holds;
+    `extra`: atoms the initial state also has, e.g. where the scene's objects stand)."""
+    return simulate(domain, env_objects, steps, goal, extra=extra)

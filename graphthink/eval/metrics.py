@@ -50,7 +50,7 @@ class _Replay:
 
 
 def _replay(domain: Domain, env_objects: EnvObjects, steps: Sequence[Step], goal: Sequence[GoalAtom]) -> _Replay:
-    trace = simulate(domain, env_objects, steps, repair=True)
+    trace = simulate(domain, env_objects, steps, goal, repair=True)  # the goal's instances in the initial state
     adds = [frozenset(lit.ground(r.bound.binding.values) for lit in r.bound.binding.subtask.post if lit.positive)
             if r.bound.binding else frozenset() for r in trace.steps]
     missing, wrong = 0, set()

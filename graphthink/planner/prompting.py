@@ -18,12 +18,14 @@ from compiler.backends.prompt import (
     correction_template,
     default_context,
     domain_examples,
+    listed_classes,
     plan_classes,
     prompt_template,
     render,
 )
 from compiler.ir import Domain
 from graphthink.plan import Step, format_answer
+from graphthink.semantics import class_members
 
 MAX_PREVIOUS_CHARS = 1500
 MAX_FEEDBACK = 5
@@ -115,13 +117,13 @@ class PromptBuilder:
     """Renders a strategy's prompt and the correction prompt for one domain."""
 
     def __init__(self, domain: Domain, strategy: str = "task_graph", examples: Sequence[Example] | None = None,
-                 k: int = 3, example_objects: bool = False, retriever: str = "bm25"):
+                 k: int = 3, example_objects: bool = False, retriever: str = "bm25", one_shot: bool = True):
         if strategy not in STRATEGIES:
             raise ValueError(f"unknown strategy {strategy!r}; choose from {', '.join(STRATEGIES)}")
         self.domain, self.strategy, self.k = domain, strategy, k
         self.template = prompt_template(domain, strategy)
         self.correction = correction_template(domain)
-        self.example_objects = example_objects
+        self.example_objects, self.one_shot = example_objects, one_shot
         self.examples = list(examples or [])
         if not self.examples and strategy in ("few_shot", "rag"):
             self.examples = [Example(e["instruction"], tuple(e["steps"]), e["objects"])
@@ -132,7 +134,7 @@ class PromptBuilder:
 
     def _examples(self, instruction: str) -> list[dict]:
         if self.strategy == "task_graph":
-            return default_context(self.domain, "task_graph")["examples"]
+            return default_context(self.domain, "task_graph")["examples"] if self.one_shot else []
         if self.strategy == "few_shot":
             chosen = self.examples[: self.k]
         elif self.strategy == "rag" and self.retriever is not None:
@@ -146,7 +148,11 @@ class PromptBuilder:
         return ctx
 
     def build(self, instruction: str, env_objects: Mapping[str, Sequence[str]]) -> str:
-        objects = {c: list(env_objects.get(c, ())) for c in plan_classes(self.domain)}
+        objects = {}
+        classes = listed_classes(self.domain) if self.strategy == "compact" else plan_classes(self.domain)
+        for c in classes:  # as listed, then the class's members listed under other classes
+            listed = list(env_objects.get(c, ()))
+            objects[c] = listed + sorted(class_members(self.domain, env_objects, (c,)) - set(listed))
         return render(self.template, objects=objects, instruction=instruction, examples=self._examples(instruction))
 
     def correct(self, base: str, previous: str, feedback: Sequence[str]) -> str:

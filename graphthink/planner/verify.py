@@ -14,6 +14,7 @@ from enum import Enum
 
 from compiler.ir import Domain, Literal
 from graphthink.plan import ParsedCompletion, Step
+from graphthink.semantics import class_members
 from graphthink.simulate import StepResult, StepStatus, Trace, simulate
 
 MAX_LISTED = 15
@@ -107,8 +108,9 @@ def _listing(names: Iterable[str]) -> str:
     return ", ".join(names[:MAX_LISTED]) + more
 
 
-def env_members(env_objects: Mapping[str, Iterable[str]], classes: Sequence[str]) -> list[str]:
-    return sorted({o for c in classes for o in env_objects.get(c, ())})
+def env_members(domain: Domain, env_objects: Mapping[str, Iterable[str]], classes: Sequence[str]) -> list[str]:
+    """The scene's objects of these meta-classes (see semantics.class_members), sorted."""
+    return sorted(class_members(domain, env_objects, classes))
 
 
 def _gloss(domain: Domain, lit: Literal, values: Mapping[str, str]) -> str:
@@ -171,7 +173,7 @@ def _step_errors(domain: Domain, env_objects: Mapping[str, Iterable[str]], r: St
     errors = []
     for prm in b.subtask.params:
         if prm.name in r.absent:
-            cls, allowed = "|".join(prm.classes), env_members(env_objects, prm.classes)
+            cls, allowed = "|".join(prm.classes), env_members(domain, env_objects, prm.classes)
             errors.append(PlanError(ErrorKind.HALLUCINATION, i, f"{step.text()}: '{b.values[prm.name]}' is not an "
                                     f"object of class {cls} in this scene.",
                                     f"use one of the {cls} objects: {_listing(allowed) or '(none)'}."))

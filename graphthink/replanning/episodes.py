@@ -6,11 +6,13 @@ import argparse
 from dataclasses import replace
 
 from compiler.ir import Domain
-from graphthink.datasets.rows import Row, read_rows
+from graphthink.datasets.rows import Row, check_rows, read_rows
 from graphthink.envs.alfred import AlfredWorld, PerceptionNoise
+from graphthink.instructions import match_task
 from graphthink.loop import Episode
 from graphthink.plan import Step
-from graphthink.search import GoalAtom, beam_plan, make_problem
+from graphthink.search import beam_plan, make_problem
+from graphthink.simulate import GoalAtom
 
 
 def parse_noise(text: str | None, seed: int) -> PerceptionNoise | None:
@@ -40,12 +42,18 @@ def search_plan(domain: Domain, episode: Episode, width: int = 1) -> tuple[Step,
     return tuple(res.plan or ())
 
 
-def llm_plan(domain: Domain, instruction: str, env_objects: dict, strategy: str, model: str | None,
-             constrained: bool) -> tuple[Step, ...]:
+def llm_plan(domain: Domain, instruction: str, env_objects: dict, strategy: str | None, model: str | None,
+             constrained: bool, state_aware: bool = False) -> tuple[Step, ...]:
+    from graphthink.models import default_strategy
     from graphthink.planner import Planner, make_backend
 
-    planner = Planner(domain, make_backend(model=model), strategy=strategy, constrained=constrained)
-    return tuple(planner.plan(instruction, env_objects).plan)
+    planner = Planner(domain, make_backend(model=model), strategy=strategy or default_strategy(model),
+                      constrained=constrained, state_aware=state_aware)
+    result = planner.plan(instruction, env_objects)
+    if not result.plan:
+        why = "; ".join(e.feedback() for e in result.errors[:2]) or "the model's output held no step"
+        raise ValueError(f"the LLM planner produced no usable plan after {result.iterations} attempt(s): {why}")
+    return tuple(result.plan)
 
 
 def episode_for(domain: Domain, args: argparse.Namespace) -> Episode:
@@ -55,13 +63,17 @@ def episode_for(domain: Domain, args: argparse.Namespace) -> Episode:
             raise ValueError("--instruction has no goal to search for: use --planner llm (the default)")
         world = AlfredWorld.from_floor_plan(args.floor_plan, args.seed)
         env = world.env_objects(domain)
-        plan = llm_plan(domain, args.instruction, env, args.strategy, args.model, args.constrained)
-        return Episode("instruction", args.instruction, args.floor_plan, args.seed, "", {}, plan,
+        match = match_task(domain, args.instruction, env)  # a goal to check, when a task template fits
+        plan = llm_plan(domain, args.instruction, env, args.strategy, args.model, args.constrained,
+                        getattr(args, "state_aware", False))
+        task_type, task_args = (match.task, dict(match.args)) if match is not None else ("", {})
+        return Episode("instruction", args.instruction, args.floor_plan, args.seed, task_type, task_args, plan,
                        parse_noise(args.noise, args.seed), "free")
     if args.dataset:
         rows = [r for r in read_rows(args.dataset) if r.id == args.task]
         if not rows:
             raise ValueError(f"{args.dataset}: no task with id '{args.task}'")
+        check_rows(domain, rows, args.dataset)
         episode = from_row(rows[0], parse_noise(args.noise, rows[0].seed))
     else:
         from graphthink.replanning.mismatch import CATEGORIES, find_task
@@ -77,7 +89,7 @@ def episode_for(domain: Domain, args: argparse.Namespace) -> Episode:
     elif args.planner == "llm":
         env = AlfredWorld.from_floor_plan(episode.floor_plan, episode.seed).env_objects(domain)
         episode = replace(episode, plan=llm_plan(domain, episode.instruction, env, args.strategy, args.model,
-                                                 args.constrained))
+                                                 args.constrained, getattr(args, "state_aware", False)))
     return episode
 
 

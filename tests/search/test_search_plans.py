@@ -6,7 +6,8 @@ import pytest
 
 from graphthink.datasets.affordances import alfred_affordances
 from graphthink.domain import load_domain
-from graphthink.search import GoalAtom, astar_plan, beam_plan, graph_valid, make_problem, shortest_plan
+from graphthink.search import astar_plan, beam_plan, graph_valid, make_problem, shortest_plan
+from graphthink.simulate import GoalAtom
 
 ENV = {"obj": ["Apple", "AppleSliced", "Knife", "Potato", "PotatoSliced", "Tomato", "TomatoSliced", "Fork"],
        "rec": ["CounterTop", "DiningTable", "Shelf", "SinkBasin", "Microwave", "Fridge", "Cabinet"],
@@ -45,7 +46,7 @@ def test_astar_is_shortest_and_graph_valid(domain, name):
 def test_paper_example_plan(domain):
     plan = [s.text() for s in astar_plan(_problem(domain, GOALS["paper_example"])).plan]
     assert len(plan) == 11  # the paper's Table "long-horizon case": 11 subtasks
-    assert plan.index("PickupObject(Knife)") < plan.index("SliceObject(Tomato)") < plan.index(
+    assert plan.index("PickupObject(Knife)") < plan.index("SliceObject(Tomato, Knife)") < plan.index(
         "PickupObject(TomatoSliced)")
     assert "HeatObject(Potato, Microwave)" in plan and "CleanObject(TomatoSliced, SinkBasin)" in plan
 

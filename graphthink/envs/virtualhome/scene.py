@@ -18,7 +18,7 @@ from compiler.ir import Domain
 from graphthink.envs.virtualhome.goals import Goal
 from graphthink.envs.virtualhome.grounding import name_map
 from graphthink.envs.virtualhome.resources import identifier
-from graphthink.search import GoalAtom
+from graphthink.simulate import GoalAtom
 
 Atom = tuple[str, ...]
 STATE_PREDICATES = {"ON": ("is_on", True), "OFF": ("is_on", False), "OPEN": ("opened", True),
