@@ -70,10 +70,12 @@ def is_gtc_build(output: Path) -> bool:
 
 
 def sources_unchanged(output: Path) -> bool:
-    """True when the compiler version, every recorded source hash and every output file hash still match."""
+    """True when the compiler and IR schema versions, every recorded source hash and every output file hash
+    still match."""
     manifest = _manifest(Path(output))
     try:
-        if manifest is None or manifest.get("compiler_version") != COMPILER_VERSION:
+        if manifest is None or (manifest.get("compiler_version"), manifest.get("ir_schema_version")) != (
+                COMPILER_VERSION, IR_SCHEMA_VERSION):
             return False
         sources_ok = all(Path(s["path"]).is_file() and _sha(Path(s["path"])) == s["sha256"]
                          for s in manifest["sources"])

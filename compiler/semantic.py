@@ -176,11 +176,11 @@ class Analyzer:
         """`effect`: the literal is an effect, so a negative one may name `_` (`not in(o, _)`: o is in nothing)."""
         pred = self.scope.predicates.get(lit.predicate)
         if pred is None:
-            params = f"({', '.join(chr(120 + i) for i in range(len(lit.args)))})" if lit.args else ""
+            sig = f"({', '.join(chr(120 + i) for i in range(len(lit.args)))})" if lit.args else ""
             self.error("E102", f"undefined predicate '{lit.predicate}' in {where}", lit.span,
                        expected="a declared predicate", found=lit.predicate,
                        suggestion=did_you_mean(lit.predicate, self.scope.predicates)
-                       or f"declare it: predicate {lit.predicate}{params}")
+                       or f"declare it: predicate {lit.predicate}{sig}")
         elif len(pred.params) != len(lit.args):
             self.error("E201", f"predicate '{lit.predicate}' takes {len(pred.params)} argument(s), "
                        f"{len(lit.args)} given in {where}", lit.span,
@@ -413,12 +413,12 @@ class Analyzer:
                                                                   description=a.description)
                                                   for a in acts.values()))
                           for n, acts in sc.targets.items()),
-            translations=translations, tasks=tuple(tasks))
+            translations=translations, tasks=tuple(tasks), start_subtasks=())
 
     def graph_warnings(self, domain: ir.Domain) -> None:
         sc = self.scope
         succ = domain.successors
-        seen = set(start_nodes(domain))
+        seen = set(domain.start_subtasks)
         queue = deque(seen)
         while queue:
             for nxt in succ[queue.popleft()]:
@@ -488,6 +488,7 @@ def analyze(program: Program) -> tuple[ir.Domain | None, list[Diagnostic]]:
     if any(d.is_error for d in an.diags):
         return None, an.diags
     domain = an.lower()
+    domain = domain.model_copy(update={"start_subtasks": tuple(start_nodes(domain))})
     if not domain.start_subtasks:
         span = an.scope.domain.span if an.scope.domain else ast.Span(program.root, 1, 1)
         what = "declares no subtasks" if not domain.subtasks else "has no subtask whose preconditions 'init' allows"

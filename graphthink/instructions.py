@@ -4,8 +4,8 @@
 template whose placeholders match the words of scene objects of the right meta-class gives the task type and
 its arguments, so a plan for "Put a hot potato on the dining table" can be checked against the goal
 `hot(Potato), in(Potato, DiningTable)` instead of only against the task graph. `goal_check` runs the plan in
-the domain's type-level semantics (graphthink.semantics) from the scene's initial state and lists the goal
-literals that do not hold at the end.
+the type-level plan simulator (graphthink.simulate) from the scene's initial state and lists the goal literals
+that do not hold at the end.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from functools import lru_cache
 from compiler.ir import Domain, TaskType
 from graphthink.datasets.text import article, plural, words
 from graphthink.plan import Step
-from graphthink.semantics import Binding, apply, bind, goal_unmet, initial_state
+from graphthink.simulate import simulate, task_goal
 
 MAX_INSTRUCTION_CHARS = 2000  # longer instructions are refused (docs/planner.md, Limits)
 _PLACEHOLDER = re.compile(r"\{(?:(a|an|the) )?(\w+)\}(s?)")
@@ -112,12 +112,9 @@ def goal_check(domain: Domain, match: TaskMatch, env_objects: Mapping[str, Itera
                steps: Sequence[Step]) -> list[str]:
     """Goal literals of `match` that do not hold after running `steps` (ill-formed steps are skipped: the
     graph check reports them); empty when the plan reaches the goal."""
-    state = initial_state(domain, {c: list(v) for c, v in env_objects.items()})
-    for step in steps:
-        b = bind(domain, step)
-        if isinstance(b, Binding):
-            state = apply(state, b)
-    return [_ground_text(lit, match.args) for lit in goal_unmet(domain, match.task, dict(match.args), state)]
+    goal = task_goal(domain, match.task, dict(match.args))
+    trace = simulate(domain, {c: list(v) for c, v in env_objects.items()}, list(steps), goal)
+    return [g.text() for g in trace.goal.unmet] if trace.goal is not None else []
 
 
 GOAL_REACHED, GOAL_NOT_REACHED, GOAL_NOT_CHECKED = "reached", "not_reached", "not_checked"
@@ -153,14 +150,13 @@ class PlanChecks:
 
 def check_plan(domain: Domain, instruction: str, env_objects: Mapping[str, Iterable[str]],
                steps: Sequence[Step]) -> PlanChecks:
-    from graphthink.planner.verify import env_members, verify_steps
+    from graphthink.planner.verify import verify_steps
 
     env = {c: list(v) for c, v in env_objects.items()}
     v = verify_steps(domain, list(steps), env)
-    bindings = [bind(domain, s) for s in steps]
-    graph = bool(steps) and v.parse_ok and v.edge_ok and all(isinstance(b, Binding) for b in bindings)
-    objects = all(b.values[p.name] in env_members(env, p.classes)
-                  for b in bindings if isinstance(b, Binding) for p in b.subtask.params)
+    results = v.trace.steps if v.trace is not None else ()  # the simulate() trace the verifier read
+    graph = bool(steps) and v.parse_ok and v.edge_ok and all(r.bound.ok for r in results)
+    objects = all(not r.absent for r in results)  # arguments not scene objects of their meta-classes
     match = match_task(domain, instruction, env)
     unmet: list[str] = []
     goal = GOAL_NOT_CHECKED

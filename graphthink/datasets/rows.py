@@ -11,7 +11,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 from compiler.atomic import write_file
 from compiler.ir import Domain
 from graphthink.plan import Step
-from graphthink.search import GoalAtom
+from graphthink.simulate import GoalAtom
 
 
 class DatasetError(ValueError):

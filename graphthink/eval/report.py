@@ -7,7 +7,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from compiler.atomic import publish_dir
-from graphthink.eval.metrics import Judgement, group, summarize
+from graphthink.eval.judge import Judgement, group, summarize
 
 COLUMNS = (("accuracy", "Acc"), ("sr", "SR"), ("gc", "GC"), ("gpr", "GPR"), ("msr", "MSR"), ("asr", "ASR"),
            ("wtr", "WTR"), ("aer", "AER"))

@@ -15,7 +15,7 @@ from itertools import product
 
 from compiler.ir import Domain
 from graphthink.plan import Step
-from graphthink.semantics import Atom, State, apply, bind, initial_state, unmet
+from graphthink.semantics import Atom, State, apply, bind, class_members, initial_state, unmet
 
 NextSteps = Callable[[tuple[str, ...]], frozenset[str]]
 PLAN_OPEN = '{"high_level": ['
@@ -48,7 +48,9 @@ class StateAwareSteps:
     def __init__(self, domain: Domain, env_objects: Mapping[str, Iterable[str]], extra_state: Iterable[Atom] = ()):
         self.domain = domain
         env = {c: sorted(set(v)) for c, v in env_objects.items()}
-        self.pools = {s.name: [sorted({o for c in p.classes for o in env.get(c, ())}) for p in s.params]
+        # a parameter's pool: the scene's objects of its meta-classes, as semantics.class_members reads them (a
+        # scene that lists Apple under obj still has a heatable Apple)
+        self.pools = {s.name: [sorted(class_members(domain, env, p.classes)) for p in s.params]
                       for s in domain.subtasks}
         self._states: dict[tuple[str, ...], State | None] = {(): initial_state(domain, env, extra_state)}
         self._next: dict[tuple[str, ...], frozenset[str]] = {}
@@ -59,8 +61,8 @@ class StateAwareSteps:
             return self._states[prefix]
         before = self.state(prefix[:-1])
         step = Step.parse(prefix[-1])
-        b = bind(self.domain, step) if step is not None else "unparsable"
-        after = None if before is None or isinstance(b, str) or unmet(before, b.subtask.pre, b.values) \
+        b = bind(self.domain, step).binding if step is not None else None  # None: unparsable, or does not bind
+        after = None if before is None or b is None or unmet(before, b.subtask.pre, b.values) \
             else apply(before, b)
         self._states[prefix] = after
         return after

@@ -1,9 +1,9 @@
 """Planner success rates: strategies x {unconstrained, constrained} x {without, with verification}.
 
-Success follows the paper's procedure with a deterministic last stage: the plan must pass graph verification
-(node + edge); then it succeeds if it matches the GT plan (defaults written out) or, in place of the paper's
-LLM judge, if it is state-valid and reaches the task's goal. "Without verification" is the first attempt of the
-same run, "with" the result of the verify -> feedback -> correct loop (at most 3 generations).
+Success is the one judge's (graphthink.eval.judge, as `graphthink eval`): graph verification, then the GT plan
+(defaults written out) or, in place of the paper's LLM judge, a plan whose every step runs and reaches the goal
+(in the ALFRED world too where it can run the plan). "Without verification" is the first attempt of the same
+run, "with" the result of the verify -> feedback -> correct loop (at most 3 generations).
 
     python -m graphthink.planner.evaluate --dataset valid_unseen=FILE --dataset long=FILE --out RESULTS.json
     python -m graphthink.planner.evaluate table RESULTS.json ...      # the markdown table
@@ -21,34 +21,18 @@ from pathlib import Path
 from compiler.backends.prompt import STRATEGIES
 from compiler.ir import Domain
 from graphthink.domain import REPO_ROOT, load_domain
-from graphthink.plan import Step
+from graphthink.eval.judge import Judgement, judge
+from graphthink.eval.judge import summarize as summarize_judgements
 from graphthink.planner.backends import Backend
 from graphthink.planner.core import Planner, PlanResult
 from graphthink.planner.prompting import load_examples
 from graphthink.planner.verify import Verification
-from graphthink.semantics import apply, bind, canonical, goal_unmet, initial_state, instance_atoms
 
 
-def reaches_goal(domain: Domain, row: dict, steps: list[Step]) -> bool:
-    if row.get("task_type") not in domain.task_by_name:
-        return False
-    goal = [((g["predicate"], *g["args"]), g.get("count", 1), g.get("positive", True)) for g in row.get("goal", ())]
-    state = initial_state(domain, row["env_objects"], instance_atoms(goal))
-    for step in steps:
-        b = bind(domain, step)
-        if isinstance(b, str):
-            return False
-        state = apply(state, b)
-    return not goal_unmet(domain, row["task_type"], row.get("task_args", {}), state)
-
-
-def judge(domain: Domain, row: dict, v: Verification) -> dict:
-    gt = [canonical(domain, Step.parse(s) or Step(s)) for s in row["gt_plan"]]
-    plan = [canonical(domain, s) for s in v.steps]
-    exact = v.graph_ok and plan == gt
-    goal = v.valid and reaches_goal(domain, row, list(v.steps))
-    return {"graph_ok": v.graph_ok, "valid": v.valid, "gt_match": exact, "success": v.graph_ok and (exact or goal),
-            "steps": len(v.steps), "errors": sorted({e.kind for e in v.errors})}
+def record(domain: Domain, row: dict, v: Verification, seconds: float = 0.0, iterations: int = 0) -> dict:
+    """The one judge's verdict (graphthink.eval.judge) on a verified output, with the verifier's own findings."""
+    j = judge(domain, row, list(v.steps), seconds, iterations, parse_ok=v.parse_ok)
+    return {**j.to_json(), "valid": v.valid, "steps": len(v.steps), "errors": sorted({e.kind.value for e in v.errors})}
 
 
 def evaluate(backend: Backend, rows: list[dict], strategy: str, constrained: bool, examples=None,
@@ -72,8 +56,8 @@ def evaluate(backend: Backend, rows: list[dict], strategy: str, constrained: boo
             for i, res in zip(chunk, results, strict=True):
                 chosen = next(a for a in reversed(res.attempts) if list(a.verification.steps) == res.plan)
                 out[i] = {"id": rows[i].get("id", str(i)), "horizon": rows[i].get("horizon"),
-                          "first": judge(domain, rows[i], res.first.verification),
-                          "final": judge(domain, rows[i], chosen.verification),
+                          "first": record(domain, rows[i], res.first.verification, res.first.seconds, 1),
+                          "final": record(domain, rows[i], chosen.verification, res.seconds, res.iterations),
                           "iterations": res.iterations, "seconds": res.seconds,
                           "first_seconds": res.first.seconds, "raw_first": res.raw[0][:400]}
             bar.update(len(chunk))
@@ -82,15 +66,14 @@ def evaluate(backend: Backend, rows: list[dict], strategy: str, constrained: boo
 
 
 def summarize(records: list[dict]) -> dict:
+    """Percentages per stage (first attempt, final plan) from the one judge's summary, plus iterations and time."""
     n = len(records)
-
-    def rate(stage: str, key: str) -> float:
-        return 100.0 * sum(r[stage][key] for r in records) / n if n else 0.0
-
-    return {"n": n, "gpr_first": rate("first", "graph_ok"), "sr_first": rate("first", "success"),
-            "gpr_final": rate("final", "graph_ok"), "sr_final": rate("final", "success"),
-            "gt_first": rate("first", "gt_match"), "gt_final": rate("final", "gt_match"),
-            "iterations": statistics.mean(r["iterations"] for r in records) if n else 0.0,
+    out: dict = {"n": n}
+    for stage in ("first", "final"):
+        s = summarize_judgements([Judgement.from_json(r[stage]) for r in records])
+        out |= {f"gpr_{stage}": 100.0 * s["gpr"], f"sr_{stage}": 100.0 * s["accuracy"],
+                f"gt_{stage}": 100.0 * s["gt_match"]}
+    return {**out, "iterations": statistics.mean(r["iterations"] for r in records) if n else 0.0,
             "seconds_first": statistics.median(r["first_seconds"] for r in records) if n else 0.0,
             "seconds_final": statistics.median(r["seconds"] for r in records) if n else 0.0}
 

@@ -11,7 +11,8 @@ from graphthink.envs.alfred import AlfredWorld, PerceptionNoise
 from graphthink.instructions import match_task
 from graphthink.loop import Episode
 from graphthink.plan import Step
-from graphthink.search import GoalAtom, beam_plan, make_problem
+from graphthink.search import beam_plan, make_problem
+from graphthink.simulate import GoalAtom
 
 
 def parse_noise(text: str | None, seed: int) -> PerceptionNoise | None:

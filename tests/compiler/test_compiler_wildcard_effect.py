@@ -77,8 +77,8 @@ def test_semantics_take_the_object_out(domain):
     state = initial_state(domain, env)
     for step in (Step("Pick", ("Apple",)), Step("Put", ("Apple", "Table")), Step("Pick", ("Apple",))):
         b = bind(domain, step)
-        assert not isinstance(b, str)
-        state = apply(state, b)
+        assert b.ok
+        state = apply(state, b.binding)
     assert not state.holds(("in", "Apple", "Table"))  # one apple: picked up again, it is on the table no more
 
 
@@ -89,8 +89,8 @@ def test_semantics_count_instances(domain):
     for step in (Step("Pick", ("Apple",)), Step("Put", ("Apple", "Table")),
                  Step("Pick", ("Apple",)), Step("Put", ("Apple", "Table"))):
         b = bind(domain, step)
-        assert not isinstance(b, str)
-        state = apply(state, b)
+        assert b.ok
+        state = apply(state, b.binding)
     assert state.holds(("in", "Apple", "Table"), 2)
     counts = {("exists", "Apple"): 2, ("in", "Apple", "Table"): 2}
     take_out(counts, ("in", "Apple", "_"))
@@ -100,3 +100,26 @@ def test_semantics_count_instances(domain):
 def test_shipped_pickup_uses_it():
     d = compile_file(Path(__file__).resolve().parents[2] / "domains" / "alfred.gt")
     assert "not in(o, _)" in [lit.text() for lit in d.subtask_by_name["PickupObject"].post]
+
+
+def test_simulator_applies_the_wildcard(domain):
+    """simulate() and Simulator.executable progress states through semantics.apply, so `not in(o, _)` holds."""
+    from graphthink.simulate import GoalAtom, Simulator, simulate
+
+    env = {"obj": ["Apple"], "rec": ["Table", "Shelf"]}
+    moved = [Step("Pick", ("Apple",)), Step("Put", ("Apple", "Table")), Step("Pick", ("Apple",))]
+    trace = simulate(domain, env, [*moved, Step("Put", ("Apple", "Shelf"))],
+                     [GoalAtom(("in", "Apple", "Shelf")), GoalAtom(("in", "Apple", "Table"), positive=False)])
+    assert trace.success and not trace.final.holds(("in", "Apple", "Table"))
+    sim = Simulator(domain, env)
+    ready = sim.executable(sim.advance(moved))
+    assert Step("Leave", ("Apple", "Table")) in ready  # `not in(Apple, Table)` holds once the apple is picked again
+
+
+def test_simulate_counts_a_goals_instances(domain):
+    """A counted goal `in(Apple, Table) * 2` says there are two apples: the second pick takes the unplaced one."""
+    from graphthink.simulate import GoalAtom, simulate
+
+    env = {"obj": ["Apple"], "rec": ["Table"]}
+    twice = [Step("Pick", ("Apple",)), Step("Put", ("Apple", "Table"))] * 2
+    assert simulate(domain, env, twice, [GoalAtom(("in", "Apple", "Table"), 2)]).success

@@ -6,7 +6,8 @@ import pytest
 
 from graphthink.datasets.affordances import alfred_affordances
 from graphthink.domain import load_domain
-from graphthink.search import GoalAtom, astar_plan, beam_plan, graph_valid, make_problem, shortest_plan
+from graphthink.search import astar_plan, beam_plan, graph_valid, make_problem, shortest_plan
+from graphthink.simulate import GoalAtom
 
 ENV = {"obj": ["Apple", "AppleSliced", "Knife", "Potato", "PotatoSliced", "Tomato", "TomatoSliced", "Fork"],
        "rec": ["CounterTop", "DiningTable", "Shelf", "SinkBasin", "Microwave", "Fridge", "Cabinet"],

@@ -10,7 +10,8 @@ from graphthink.envs.alfred import AlfredWorld
 from graphthink.envs.alfred.pddl import FIXED_DOMAIN
 from graphthink.envs.alfred.planning import abstract, problem, relevant, without_costs
 from graphthink.plan import Step
-from graphthink.search import graph_valid, ground_goal
+from graphthink.search import graph_valid
+from graphthink.simulate import ground_goal
 
 
 def test_abstraction_of_low_level_plan():
