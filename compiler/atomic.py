@@ -19,7 +19,7 @@ import os
 import re
 import secrets
 import shutil
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import TypeVar
 
@@ -50,6 +50,12 @@ def _reason(err: OSError) -> str:
 
 def write_file(path: str | Path, data: str | bytes) -> Path:
     """Write `data` to `path` atomically (temp file + rename); keeps an existing file's mode."""
+    return write_chunks(path, [data])
+
+
+def write_chunks(path: str | Path, chunks: Iterable[str | bytes]) -> Path:
+    """Write the chunks to `path` as they come (a generator may still be producing them) through a temp file
+    renamed into place at the end; an exception or interrupt removes the temp file. Keeps an existing mode."""
     path = Path(path)
     if path.is_dir():
         raise OutputRefused(f"{path}: is a directory, not a file")
@@ -59,11 +65,11 @@ def write_file(path: str | Path, data: str | bytes) -> Path:
     except OSError as err:
         raise OutputError(f"{path}: cannot write ({_reason(err)})") from err
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}-{secrets.token_hex(4)}")
-    raw = data.encode("utf-8") if isinstance(data, str) else data
     try:
         fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
         with os.fdopen(fd, "wb") as fh:
-            fh.write(raw)
+            for chunk in chunks:
+                fh.write(chunk.encode("utf-8") if isinstance(chunk, str) else chunk)
         os.chmod(tmp, mode)
         os.replace(tmp, path)
     except OSError as err:

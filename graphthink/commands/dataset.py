@@ -31,6 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _interrupt(signum: int, frame: FrameType | None) -> None:
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # one interrupt: the clean-up is not interrupted again
     raise KeyboardInterrupt
 
 
@@ -64,7 +65,11 @@ def run(args: argparse.Namespace) -> int:
     rows = generate_composed(n, args.seed, parts, progress=not args.quiet, stats=stats,
                              paraphrase=args.paraphrase) if name == "composed" else \
         generate(spec_for(name), n, args.seed, progress=not args.quiet, stats=stats)
-    count = write_rows(args.out, rows)
+    try:
+        count = write_rows(args.out, rows)
+    except KeyboardInterrupt:  # Ctrl-C or SIGTERM: write_rows has removed its temporary file
+        print("interrupted", file=sys.stderr)
+        return 130
     rejected = ", ".join(f"{k}: {v}" for k, v in sorted(stats.rejected.items())) or "none"
     print(f"wrote {count} tasks to {args.out} (candidates rejected: {rejected})")
     return 0

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from compiler.atomic import write_file
+from compiler.atomic import write_chunks
 from compiler.ir import Domain
 from graphthink.plan import Step
 from graphthink.simulate import GoalAtom
@@ -62,10 +62,17 @@ class Row(BaseModel):
 
 
 def write_rows(path: str | Path, rows: Iterable[Row]) -> int:
-    """Write rows as JSONL through a temporary file renamed into place; returns the number written."""
-    lines = [row.model_dump_json() + "\n" for row in rows]
-    write_file(path, "".join(lines))
-    return len(lines)
+    """Write rows as JSONL, streamed into a temporary file renamed into place; returns the number written."""
+    count = 0
+
+    def lines():
+        nonlocal count
+        for row in rows:
+            count += 1
+            yield row.model_dump_json() + "\n"
+
+    write_chunks(path, lines())
+    return count
 
 
 def read_rows(path: str | Path) -> list[Row]:
