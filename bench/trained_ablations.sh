@@ -21,5 +21,5 @@ done
 # closed loop (rule replanner, then the LLM replanner on the trained model) on the first N valid_unseen rows
 ev --dataset $VU --n $N --state-aware --ablation full,no_replan,no_replan_low,no_replan_high,no_memory \
    --report "$OUT/loop-rule"
-ev --dataset $VU --n $((N / 2)) --state-aware --ablation full,no_replan --replanner llm --constrained \
-   --report "$OUT/loop-llm"
+# the LLM replanner on the trained model: `ev --dataset $VU --n N --state-aware --ablation full,no_replan
+#   --replanner llm --constrained --report "$OUT/loop-llm"` (not run in the session of BENCHMARKS.md: CPU time)
