@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -82,18 +80,23 @@ def plot_loss(metrics_path: str | Path, png_path: str | Path, title: str = "SFT 
     ax.plot([r["step"] for r in rows], [r["loss"] for r in rows], color="k", lw=1.5)
     ax.set(xlabel="step", ylabel="loss (completion tokens)", title=title, yscale="log")
     fig.tight_layout()
-    png = Path(png_path)
-    png.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=png.parent, prefix=f".{png.stem}.", suffix=".png")
-    os.close(fd)
+    return _save_png(fig, png_path)
+
+
+def _save_png(fig, png_path: str | Path) -> str:
+    """Render the figure and write it atomically with the usual file mode (compiler.atomic)."""
+    import io
+
+    import matplotlib.pyplot as plt
+
+    from compiler.atomic import write_file
+
+    buf = io.BytesIO()
     try:
-        fig.savefig(tmp, dpi=110)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, png)
+        fig.savefig(buf, format="png", dpi=110)
     finally:
         plt.close(fig)
-        Path(tmp).unlink(missing_ok=True)
-    return str(png)
+    return str(write_file(png_path, buf.getvalue()))
 
 
 def _smooth(values: list[float], k: int) -> list[float]:
@@ -132,14 +135,4 @@ def plot_rewards(metrics_path: str | Path, png_path: str | Path, title: str = "G
     ax_comp.legend(loc="best", fontsize=8)
     fig.suptitle(title)
     fig.tight_layout()
-    png = Path(png_path)
-    png.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=png.parent, prefix=f".{png.stem}.", suffix=".png")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=110)
-        os.replace(tmp, png)
-    finally:
-        plt.close(fig)
-        Path(tmp).unlink(missing_ok=True)
-    return str(png)
+    return _save_png(fig, png_path)
