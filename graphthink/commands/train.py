@@ -47,6 +47,14 @@ def run(args: argparse.Namespace) -> int:
     if args.max_steps is not None:
         key = config.stage
         config = config.model_copy(update={key: {**getattr(config, key), "max_steps": args.max_steps}})
+    if config.init_adapter is not None:  # before any output exists: a bad adapter leaves nothing behind
+        from pathlib import Path
+
+        from graphthink.models import ModelError, check_adapter
+
+        if not Path(config.init_adapter).is_dir():
+            raise ModelError(f"{config.init_adapter}: no such adapter directory (an SFT run's adapter/)")
+        check_adapter(Path(config.init_adapter))
     domain = load_domain(args.domain)
     rows = [r for path in args.dataset for r in load_rows(path)]
     label = " + ".join(args.dataset)
