@@ -9,6 +9,7 @@ format) are baked into the template text; the run-time slots are `objects` (meta
 
 from __future__ import annotations
 
+import functools
 import json
 import random
 from collections import deque
@@ -303,7 +304,13 @@ def correction_template(domain: Domain) -> str:
 
 def render(template: str, **context) -> str:
     """Render a template text with jinja2 (missing slots are an error)."""
-    return _ENV.from_string(template).render(**context)
+    return _compiled(template).render(**context)
+
+
+@functools.lru_cache(maxsize=64)
+def _compiled(template: str) -> jinja2.Template:
+    """A template text compiled once (prompts are rendered per row: compiling dominated building a dataset)."""
+    return _ENV.from_string(template)
 
 
 def default_context(domain: Domain, strategy: str) -> dict:

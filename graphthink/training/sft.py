@@ -34,7 +34,29 @@ SFT_DEFAULTS: dict[str, Any] = {
     "completion_only_loss": True,
     "max_length": 512,
     "dataloader_num_workers": 0,
+    "gradient_checkpointing": False,  # a 135M model's activations fit; recomputing them costs a third of a step
 }
+
+
+def _trainer_class():
+    """SFTTrainer, with the model's own loss in place of TRL's fused LM-head kernel on CPU.
+
+    TRL's fused log-prob kernel (trl/kernels/chunked_logprob.py) runs its vocabulary tiles in float32 outside
+    autocast; on a CPU it took two thirds of each step (profiled: 8.1 of 12.5 s). The model's own causal-LM loss
+    under bf16 autocast gives the same objective (mean NLL over the completion tokens).
+    """
+    import torch
+    from trl import SFTTrainer
+
+    if torch.cuda.is_available():
+        return SFTTrainer
+
+    class CpuSFTTrainer(SFTTrainer):
+        def compute_loss(self, model, inputs, return_outputs=False, num_items_in_batch=None):
+            outputs = model(**{**inputs, "use_cache": False})
+            return (outputs.loss, outputs) if return_outputs else outputs.loss
+
+    return CpuSFTTrainer
 
 
 def sft_records(domain: Domain, rows: list[dict[str, Any]], strategy: str, seed: int = 0,
@@ -82,7 +104,7 @@ def train_sft(domain: Domain, rows: list[dict[str, Any]], config: TrainConfig, o
     from datasets import Dataset
     from peft import LoraConfig
     from transformers import AutoModelForCausalLM, AutoTokenizer
-    from trl import SFTConfig, SFTTrainer
+    from trl import SFTConfig
 
     from graphthink.models import bf16_supported, resolve_model_dir
 
@@ -116,7 +138,7 @@ def train_sft(domain: Domain, rows: list[dict[str, Any]], config: TrainConfig, o
              "rows": len(records), "base_model": str(model_dir), "prompt": strategy, "sft": settings}
     (out / "train_config.json").write_text(json.dumps(facts, indent=2, default=str), encoding="utf-8")
     metrics_path = out / "metrics.jsonl"
-    trainer = SFTTrainer(model=model, args=args, train_dataset=Dataset.from_list(records),
+    trainer = _trainer_class()(model=model, args=args, train_dataset=Dataset.from_list(records),
                          processing_class=tokenizer, peft_config=peft_config,
                          callbacks=[MetricsLog(metrics_path), StopFile(out / "STOP"), StopAt(config.stop_after)])
     (out / "STOP").unlink(missing_ok=True)
