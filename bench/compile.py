@@ -33,8 +33,8 @@ from pathlib import Path
 from tqdm import tqdm
 
 from compiler import compile_file
-from compiler.ir import Domain
 from compiler.taskgraph import build_edges, build_edges_naive, universe_of
+from gtdomain.ir import Domain
 
 REPO = Path(__file__).resolve().parents[1]
 GROUP = 10

@@ -26,10 +26,10 @@ import networkx as nx
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from compiler.ir import Domain  # noqa: E402
 from graphthink.plan import MAX_COMPLETION_CHARS, Step, _step_from, completion_text  # noqa: E402
 from graphthink.rewards import RewardScorer  # noqa: E402
 from graphthink.semantics import bind, canonical  # noqa: E402
+from gtdomain.ir import Domain  # noqa: E402
 
 _XML = re.compile(r"^\s*<think>(?P<think>.*?)</think>\s*<answer>(?P<answer>.*?)</answer>\s*$", re.DOTALL)
 _ANSWER = re.compile(r"<answer>(?P<answer>.*?)</answer>", re.DOTALL)

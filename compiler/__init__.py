@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from compiler.diagnostics import CompileError, Diagnostic
-from compiler.ir import Domain
 from compiler.version import COMPILER_VERSION
+from gtdomain.ir import Domain
 
 
 def check_file(path: str | Path) -> tuple[Domain | None, list[Diagnostic], dict[str, str]]:

@@ -17,8 +17,8 @@ from pathlib import Path
 
 from compiler.atomic import publish_dir
 from compiler.export import write_graph_files, write_translation_files
-from compiler.ir import IR_SCHEMA_VERSION, Domain
 from compiler.version import COMPILER_VERSION
+from gtdomain.ir import IR_SCHEMA_VERSION, Domain
 
 Writer = Callable[[Domain, Path], list[str]]
 

@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 
 from compiler.atomic import write_file
-from compiler.ir import Domain
+from gtdomain.ir import Domain
 
 
 def draw_png(domain: Domain, out: Path) -> None:

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from compiler.ir import Domain
 from compiler.taskgraph import Transition
+from gtdomain.ir import Domain
 
 MARKS = {"established": "✓", "open": "·", "violated": "✗"}
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import networkx as nx
 
-from compiler.ir import Domain
+from gtdomain.ir import Domain
 
 
 def task_graph(domain: Domain) -> nx.DiGraph:

@@ -8,11 +8,12 @@ import string
 from collections import deque
 from dataclasses import dataclass, field
 
-from compiler import ast, ir
+from compiler import ast
 from compiler.diagnostics import Diagnostic, did_you_mean
 from compiler.loader import Program
 from compiler.taskgraph import Universe, build_edges, start_nodes
 from compiler.version import COMPILER_VERSION
+from gtdomain import ir
 
 
 @dataclass

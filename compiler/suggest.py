@@ -26,7 +26,7 @@ from pathlib import Path
 
 from compiler import check_file
 from compiler.diagnostics import did_you_mean, render_text
-from compiler.ir import Domain, Subtask
+from gtdomain.ir import Domain, Subtask
 
 DEFAULT_MODEL = "smollm2-135m-instruct"
 MAX_LITERALS = 4

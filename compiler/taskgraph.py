@@ -15,7 +15,7 @@ from collections import defaultdict
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
-from compiler.ir import Domain, Edge, EdgeOverride, Literal, Subtask, Term
+from gtdomain.ir import Domain, Edge, EdgeOverride, Literal, Subtask, Term
 
 TermKey = tuple[str, str]  # ("p"|"q", param name [+ suffix]) or ("c", constant)
 

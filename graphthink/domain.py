@@ -6,7 +6,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from compiler import compile_file
-from compiler.ir import Domain
+from gtdomain.ir import Domain
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_DOMAIN = REPO_ROOT / "domains" / "alfred.gt"

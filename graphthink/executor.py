@@ -28,7 +28,6 @@ import zlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
-from compiler.ir import Domain, TaskType
 from graphthink.envs.alfred.types import (
     AFFORDANCE,
     CLOSE,
@@ -48,6 +47,7 @@ from graphthink.envs.alfred.world import AlfredWorld
 from graphthink.plan import Step
 from graphthink.semantics import Binding, bind
 from graphthink.simulate import simulate
+from gtdomain.ir import Domain, TaskType
 
 PUT_SUBTASK, PUTPICK_SUBTASK = "PutObject", "PutPickObject"  # subtasks whose last argument is a destination
 

@@ -15,10 +15,10 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
-from compiler.ir import Domain, TaskType
 from graphthink.datasets.text import article, plural, words
 from graphthink.plan import Step
 from graphthink.simulate import simulate, task_goal
+from gtdomain.ir import Domain, TaskType
 
 MAX_INSTRUCTION_CHARS = 2000  # longer instructions are refused (docs/planner.md, Limits)
 _PLACEHOLDER = re.compile(r"\{(?:(a|an|the) )?(\w+)\}(s?)")

@@ -20,7 +20,6 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
-from compiler.ir import Domain
 from graphthink.ablations import ABLATIONS, LoopConfig, ablation
 from graphthink.envs.alfred import Action, AlfredWorld, Feedback, PerceptionNoise
 from graphthink.executor import BUDGET, OPEN, ExecutionEvent, Executor, SubtaskResult
@@ -31,6 +30,7 @@ from graphthink.memory.vocab import Vocabulary
 from graphthink.plan import Step
 from graphthink.replanning.decision import LOW_LEVEL_ERROR, SUBTASK_DONE, Decision, Trigger
 from graphthink.replanning.replanner import Replanner
+from gtdomain.ir import Domain
 
 __all__ = ["ABLATIONS", "Episode", "LoopConfig", "Trace", "ablation", "make_executor", "run_episode"]
 

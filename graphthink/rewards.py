@@ -1,6 +1,6 @@
 """Task-graph rewards for GRPO (paper 3.1.3): R_fmt, R_node, R_edge, R_inst and R_total = their sum.
 
-Built from the compiled reward spec (compiler.backends.rewards.reward_spec). The hot loop is plain Python over
+Built from the compiled reward spec (gtdomain.rewards.reward_spec). The hot loop is plain Python over
 precomputed tables: a per-step-text cache (subtask index, canonical step, typed objects), successor bitmasks
 for the edges, and per-env_objects / per-GT caches, so a batch is scored in one pass and shared by the four
 TRL reward callables. Definitions of the corner cases (documented in docs/training.md):
@@ -29,10 +29,10 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from compiler.backends.rewards import reward_spec
-from compiler.ir import Domain
 from graphthink.plan import _ANSWER, _XML, MAX_COMPLETION_CHARS, Step, _step_from, completion_text
 from graphthink.semantics import canonical
+from gtdomain.ir import Domain
+from gtdomain.rewards import reward_spec
 
 # The contract's own regexes (graphthink.plan): the rewards read a completion exactly as the planner does.
 _SCAN = json.JSONDecoder().scan_once  # the C scanner behind json.loads, without its two regex passes

@@ -19,10 +19,10 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
-from compiler.ir import Domain, Subtask
 from graphthink.plan import Step
 from graphthink.semantics import WILDCARD, EnvObjects, class_members, initial_state, instance_atoms, take_out
 from graphthink.simulate import GoalAtom
+from gtdomain.ir import Domain, Subtask
 
 Atom = tuple[str, ...]
 UNREACHABLE = 10**6

@@ -17,8 +17,8 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from enum import Enum
 
-from compiler.ir import Domain, Literal, Subtask
 from graphthink.plan import Step
+from gtdomain.ir import Domain, Literal, Subtask
 
 Atom = tuple[str, ...]
 EnvObjects = Mapping[str, Iterable[str]]

@@ -28,7 +28,6 @@ from enum import Enum
 from functools import cached_property
 from itertools import product
 
-from compiler.ir import Domain, Literal
 from graphthink.plan import Step
 from graphthink.semantics import (
     Atom,
@@ -43,6 +42,7 @@ from graphthink.semantics import (
     instance_atoms,
     unmet,
 )
+from gtdomain.ir import Domain, Literal
 
 
 class StepStatus(str, Enum):

@@ -1,1 +1,2 @@
-"""Compiler backends: artifacts generated from the domain IR (prompt templates, decoding grammar, rewards...)."""
+"""gtc's build artifacts: the writers that put what gtdomain produces from the IR (prompt templates, decoding
+grammar, reward spec) into a build directory."""

@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 
-from compiler.backends.prompt import STRATEGIES
+from gtdomain.prompts import STRATEGIES
 
 
 def register(subparsers) -> None:

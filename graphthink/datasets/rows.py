@@ -9,9 +9,9 @@ from pathlib import Path
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from compiler.atomic import write_chunks
-from compiler.ir import Domain
 from graphthink.plan import Step
 from graphthink.simulate import GoalAtom
+from gtdomain.ir import Domain
 
 
 class DatasetError(ValueError):

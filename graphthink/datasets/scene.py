@@ -5,11 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 
-from compiler.ir import Domain
 from graphthink.datasets.affordances import alfred_affordances
 from graphthink.domain import load_domain
 from graphthink.envs.alfred import AlfredWorld
 from graphthink.search import GroundStep, ground_steps, reachable_atoms
+from gtdomain.ir import Domain
 
 # Object order of the search: defaults of spec parameters first, then where a tool (the knife after slicing)
 # is put down when the task does not say (ALFRED's usual surfaces first).

@@ -6,12 +6,12 @@ import random
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from compiler.ir import TaskType
 from graphthink.datasets.scene import Scene
 from graphthink.datasets.text import render
 from graphthink.plan import Step
 from graphthink.search import astar_plan, make_problem
 from graphthink.simulate import GoalAtom, ground_goal
+from gtdomain.ir import TaskType
 
 
 @dataclass(frozen=True)

@@ -5,12 +5,12 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from compiler.ir import Domain, TaskType
 from graphthink.envs.alfred import ACTIONS, AlfredWorld
 from graphthink.executor import ExecutionResult, Executor
 from graphthink.plan import Step
 from graphthink.semantics import EnvObjects
 from graphthink.simulate import GoalAtom, Trace, simulate
+from gtdomain.ir import Domain, TaskType
 
 
 @dataclass(frozen=True)

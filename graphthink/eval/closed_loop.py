@@ -9,10 +9,10 @@ from typing import Any
 
 from tqdm import tqdm
 
-from compiler.ir import Domain
 from graphthink.datasets.rows import Row
 from graphthink.eval.judge import Judgement, mean
 from graphthink.plan import Step
+from gtdomain.ir import Domain
 
 
 @dataclass(frozen=True)

@@ -14,13 +14,13 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, fields
 from enum import Enum
 
-from compiler.ir import Domain
 from graphthink.datasets.rows import Row
 from graphthink.datasets.world_check import run_in_world
 from graphthink.eval.metrics import Affords, fidelity
 from graphthink.plan import Step
 from graphthink.semantics import canonical
 from graphthink.simulate import GoalAtom, Trace, simulate, task_goal
+from gtdomain.ir import Domain
 
 
 class JudgedBy(str, Enum):

@@ -8,10 +8,10 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from compiler.ir import Domain
 from graphthink.plan import Step
 from graphthink.semantics import Binding, EnvObjects, State, apply, canonical, unmet
 from graphthink.simulate import GoalAtom, check_goal, simulate
+from gtdomain.ir import Domain
 
 Affords = Callable[[Step], bool]
 

@@ -13,10 +13,10 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
-from compiler.ir import Domain
 from graphthink.datasets.rows import Row
 from graphthink.plan import Step
 from graphthink.search import astar_plan, beam_plan, make_problem
+from gtdomain.ir import Domain
 
 PLANNERS = ("oracle", "search", "llm")
 

@@ -7,11 +7,11 @@ from typing import Any
 
 from tqdm import tqdm
 
-from compiler.ir import Domain
 from graphthink.datasets.affordances import alfred_affordances
 from graphthink.datasets.rows import Row
 from graphthink.eval.judge import Judgement, judge
 from graphthink.eval.planners import run_planner_many
+from gtdomain.ir import Domain
 
 
 def evaluate(domain: Domain, rows: Sequence[Row], planner: Any, progress: bool = True,

@@ -7,10 +7,10 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from compiler.ir import Domain
 from graphthink.datasets.virtualhome import VHTask
 from graphthink.envs.virtualhome.evaluate import PlanFn, evaluate, planner_view, write_report
 from graphthink.envs.virtualhome.transfer import to_cross_domain
+from gtdomain.ir import Domain
 
 VH_PLANNERS = ("oracle", "llm")
 DEFAULT_DOMAIN = "domains/virtualhome.gt"

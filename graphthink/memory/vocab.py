@@ -18,8 +18,8 @@ from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
-from compiler.ir import Domain
 from graphthink.domain import REPO_ROOT
+from gtdomain.ir import Domain
 
 WORDS_FILE = Path(__file__).with_name("data") / "alfred_words.json"
 CLASSES_FILE = REPO_ROOT / "domains" / "data" / "alfred_classes.json"

@@ -10,7 +10,7 @@
 - ScriptedBackend: returns given outputs; for tests only.
 
 A prompt is a string (sent as one user message) or a list of chat messages. `constraint` is an EBNF grammar
-(compiler.backends.decoding.plan_grammar), a PlanConstraint (the grammar plus the state-aware step oracle, see
+(gtdomain.decoding.plan_grammar), a PlanConstraint (the grammar plus the state-aware step oracle, see
 graphthink.planner.constraint), a list of those (one per prompt), or None (unconstrained).
 """
 

@@ -13,9 +13,9 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from itertools import product
 
-from compiler.ir import Domain
 from graphthink.plan import Step
 from graphthink.semantics import Atom, State, apply, bind, class_members, initial_state, unmet
+from gtdomain.ir import Domain
 
 NextSteps = Callable[[tuple[str, ...]], frozenset[str]]
 PLAN_OPEN = '{"high_level": ['

@@ -12,13 +12,13 @@ import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
-from compiler.backends.decoding import plan_grammar
-from compiler.ir import Domain
 from graphthink.plan import Step, parse_completion
 from graphthink.planner.backends import Backend
 from graphthink.planner.constraint import PlanConstraint, StateAwareSteps
 from graphthink.planner.prompting import Example, PromptBuilder
 from graphthink.planner.verify import PlanError, Verification, verify_completion
+from gtdomain.decoding import plan_grammar
+from gtdomain.ir import Domain
 
 
 @dataclass(frozen=True)

@@ -18,8 +18,6 @@ import statistics
 import sys
 from pathlib import Path
 
-from compiler.backends.prompt import STRATEGIES
-from compiler.ir import Domain
 from graphthink.domain import REPO_ROOT, load_domain
 from graphthink.eval.judge import Judgement, judge
 from graphthink.eval.judge import summarize as summarize_judgements
@@ -27,6 +25,8 @@ from graphthink.planner.backends import Backend
 from graphthink.planner.core import Planner, PlanResult
 from graphthink.planner.prompting import load_examples
 from graphthink.planner.verify import Verification
+from gtdomain.ir import Domain
+from gtdomain.prompts import STRATEGIES
 
 
 def record(domain: Domain, row: dict, v: Verification, seconds: float = 0.0, iterations: int = 0) -> dict:

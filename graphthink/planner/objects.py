@@ -6,7 +6,7 @@ import json
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
-from compiler.ir import Domain
+from gtdomain.ir import Domain
 
 MAX_OBJECTS_BYTES = 2**20
 

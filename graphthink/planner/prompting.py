@@ -13,7 +13,10 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from compiler.backends.prompt import (
+from graphthink.plan import Step, format_answer
+from graphthink.semantics import class_members
+from gtdomain.ir import Domain
+from gtdomain.prompts import (
     STRATEGIES,
     correction_template,
     default_context,
@@ -23,9 +26,6 @@ from compiler.backends.prompt import (
     prompt_template,
     render,
 )
-from compiler.ir import Domain
-from graphthink.plan import Step, format_answer
-from graphthink.semantics import class_members
 
 MAX_PREVIOUS_CHARS = 1500
 MAX_FEEDBACK = 5

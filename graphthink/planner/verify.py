@@ -12,10 +12,10 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
 
-from compiler.ir import Domain, Literal
 from graphthink.plan import ParsedCompletion, Step
 from graphthink.semantics import class_members
 from graphthink.simulate import StepResult, StepStatus, Trace, simulate
+from gtdomain.ir import Domain, Literal
 
 MAX_LISTED = 15
 

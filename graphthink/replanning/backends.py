@@ -8,31 +8,20 @@ is a task-graph successor of the last executed subtask and whose steps use the s
 
 from __future__ import annotations
 
-import re
 from collections.abc import Iterable, Mapping
 
-from compiler.backends.decoding import plan_grammar
-from compiler.ir import Domain
 from graphthink.planner.backends import Backend
 from graphthink.replanning.prompt import SYSTEM
-
-_NEXT = '", \\"" '
-_RULE = re.compile(r"^(?P<name>[\w-]+) ::= (?P<body>.*)$", re.MULTILINE)
+from gtdomain.decoding import ebnf, plan_rules
+from gtdomain.ir import Domain
 
 
 def revision_grammar(domain: Domain, env_objects: Mapping[str, Iterable[str]], last: str | None) -> str:
     """A grammar for `KEEP` | `REVISE <think>…</think><answer>{"high_level": [...]}</answer>` where the plan
     continues the task graph after the subtask `last` (None: from a start subtask)."""
-    grammar = plan_grammar(domain, env_objects, think="empty")
-    rules = {m.group("name"): m.group("body") for m in _RULE.finditer(grammar)}
-    root = rules["root"].replace(" plan ", " revision ")
-    after = rules.get(f"after_{last}", "") if last else ""
-    tail = after.split(" | ", 1)[1] if " | " in after else ""
-    start = tail[len(_NEXT):] if tail.startswith(_NEXT) else None  # after_X ::= "" | ", \"" (alternatives)
-    revision = f'"\\"" {start}' if start else "plan"
-    lines = [f'root ::= "KEEP" | "REVISE " {root}', f"revision ::= {revision}"]
-    lines += [line for line in grammar.splitlines() if not line.startswith("root ::=")]
-    return "\n".join(lines)
+    rules = plan_rules(domain, env_objects, think="empty", after=last)
+    root = {"root": f'"KEEP" | "REVISE " {rules.pop("root")}', "plan": rules.pop("plan")}
+    return ebnf(root | rules)
 
 
 class ReplanGenerator:

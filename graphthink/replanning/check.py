@@ -10,10 +10,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from compiler.ir import Domain
 from graphthink.plan import Step
 from graphthink.planner.verify import verify_steps
 from graphthink.semantics import EnvObjects
+from gtdomain.ir import Domain
 
 
 def check_revision(domain: Domain, env_objects: EnvObjects, done: Sequence[Step],

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 from dataclasses import replace
 
-from compiler.ir import Domain
 from graphthink.datasets.rows import Row, check_rows, read_rows
 from graphthink.envs.alfred import AlfredWorld, PerceptionNoise
 from graphthink.instructions import match_task
@@ -13,6 +12,7 @@ from graphthink.loop import Episode
 from graphthink.plan import Step
 from graphthink.search import beam_plan, make_problem
 from graphthink.simulate import GoalAtom
+from gtdomain.ir import Domain
 
 
 def parse_noise(text: str | None, seed: int) -> PerceptionNoise | None:

@@ -24,7 +24,6 @@ import re
 from collections.abc import Iterator
 from dataclasses import dataclass, replace
 
-from compiler.ir import TaskType
 from graphthink.datasets.scene import Scene, scene
 from graphthink.datasets.tasks import TaskInstance, gt_plan
 from graphthink.datasets.text import words
@@ -32,6 +31,7 @@ from graphthink.domain import DEFAULT_DOMAIN
 from graphthink.envs.alfred import AlfredWorld, PerceptionNoise, floor_plans
 from graphthink.loop import Episode, LoopConfig, make_executor
 from graphthink.plan import Step
+from gtdomain.ir import TaskType
 
 CATEGORIES = ("hidden", "absent", "misaligned", "noise")
 HIDING = ("Fridge", "Microwave")

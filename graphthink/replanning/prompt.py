@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from compiler.ir import Domain
 from graphthink.plan import Step
 from graphthink.replanning.decision import LOW_LEVEL_ERROR, Trigger
+from gtdomain.ir import Domain
 
 SYSTEM = ("You are the replanner of a household robot. You check whether the current plan still reaches the goal "
           "in the scene the robot observed, and answer KEEP or REVISE.")

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-from compiler.ir import Domain
 from graphthink.memory.memory import SceneGraphMemory
 from graphthink.plan import Step
 from graphthink.replanning.backends import ReplanGenerator, revision_grammar
@@ -23,6 +22,7 @@ from graphthink.replanning.check import check_revision
 from graphthink.replanning.decision import LOW_LEVEL_ERROR, Decision, Trigger, parse_verdict
 from graphthink.replanning.prompt import replan_prompt
 from graphthink.replanning.rules import RuleContext, RuleState, repair
+from gtdomain.ir import Domain
 
 MAX_REPLANS = 6
 

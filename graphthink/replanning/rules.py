@@ -20,13 +20,13 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
-from compiler.ir import Domain
 from graphthink.memory.memory import SceneGraphMemory
 from graphthink.plan import Step
 from graphthink.replanning.check import check_revision
 from graphthink.replanning.decision import LOW_LEVEL_ERROR, Trigger
 from graphthink.semantics import bind
 from graphthink.simulate import simulate
+from gtdomain.ir import Domain
 
 SURFACES = ("CounterTop", "DiningTable", "SideTable", "CoffeeTable", "Desk", "Shelf", "Dresser", "Bed", "Sofa")
 

@@ -3,7 +3,7 @@
 Scenes are alfworld's real floor plans (gen/layouts/FloorPlan*-objects.json: the object types of each of
 ALFRED's scenes); task arguments respect ALFRED's affordances and receptacle constraints (gen/constants.py, as
 extracted into domains/data/alfred_classes.json); GT plans are the shortest task-graph path reaching the task
-goal (compiler.backends.prompt.shortest_plan). Split as ALFRED does: valid_unseen = scenes 10, 219, 308, 424.
+goal (gtdomain.prompts.shortest_plan). Split as ALFRED does: valid_unseen = scenes 10, 219, 308, 424.
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from compiler.backends import prompt as prompts
-from compiler.ir import Domain, TaskType
+from gtdomain import prompts
+from gtdomain.ir import Domain, TaskType
 
 UNSEEN_SCENES = (10, 219, 308, 424)  # ALFRED's valid_unseen floor plans
 CLASSES_FILE = Path(__file__).resolve().parents[2] / "domains" / "data" / "alfred_classes.json"

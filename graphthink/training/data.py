@@ -11,9 +11,9 @@ import random
 from pathlib import Path
 from typing import Any
 
-from compiler.ir import Domain
 from graphthink.plan import _step_from
 from graphthink.planner.prompting import PromptBuilder
+from gtdomain.ir import Domain
 
 REQUIRED = ("instruction", "env_objects", "gt_plan")
 REWARD_COLUMNS = ("env_objects", "gt_plan", "critical", "task_type")

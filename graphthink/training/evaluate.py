@@ -16,8 +16,8 @@ import os
 import sys
 from pathlib import Path
 
-from compiler.ir import Domain
 from graphthink.rewards import COMPONENTS, RewardScorer
+from gtdomain.ir import Domain
 
 
 def _prefilled_outputs(domain: Domain, model: str | None, rows: list[dict], prefix: str, max_new_tokens: int,

@@ -20,11 +20,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from compiler.ir import Domain
 from graphthink.rewards import ablation_settings, reward_functions
 from graphthink.training.config import TrainConfig
 from graphthink.training.data import grpo_dataset, load_rows
 from graphthink.training.metrics import MetricsLog, StopAt, StopFile, plot_rewards
+from gtdomain.ir import Domain
 
 # Our defaults for keys the config leaves out (TRL's own defaults apply to everything else).
 GRPO_DEFAULTS: dict[str, Any] = {

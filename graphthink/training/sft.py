@@ -18,12 +18,12 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from compiler.ir import Domain
 from graphthink.plan import Step, format_answer
 from graphthink.planner.prompting import PromptBuilder
 from graphthink.training.config import TrainConfig
 from graphthink.training.grpo import TrainResult, _latest_checkpoint
 from graphthink.training.metrics import MetricsLog, StopAt, StopFile, plot_loss
+from gtdomain.ir import Domain
 
 SFT_DEFAULTS: dict[str, Any] = {
     "logging_steps": 5,

@@ -17,7 +17,7 @@ def test_misspelt_predicate_is_one_e102_not_a_false_e104():
 
 
 def test_importing_the_ir_does_not_import_the_parser():
-    code = ("import sys, compiler.ir, graphthink.simulate, graphthink.planner.verify; "
+    code = ("import sys, gtdomain.ir, graphthink.simulate, graphthink.planner.verify; "
             "sys.exit(1 if 'lark' in sys.modules or 'compiler.loader' in sys.modules else 0)")
     assert subprocess.run([sys.executable, "-c", code], timeout=120).returncode == 0
 
@@ -29,8 +29,8 @@ def test_the_ir_stores_its_start_set_and_checks_references(tmp_path):
     from pydantic import ValidationError
 
     from compiler import compile_file
-    from compiler.ir import IR_SCHEMA_VERSION, Domain
     from compiler.taskgraph import start_nodes
+    from gtdomain.ir import IR_SCHEMA_VERSION, Domain
 
     domain = compile_file(Path(__file__).resolve().parents[2] / "domains" / "alfred.gt")
     assert domain.schema_version == IR_SCHEMA_VERSION and list(domain.start_subtasks) == start_nodes(domain)

@@ -12,9 +12,9 @@ from gt_strategies import domain_tokens, render
 from hypothesis import HealthCheck, given, settings
 
 from compiler import check_file, compile_file
-from compiler.ir import Domain
 from compiler.syntax import parse_text
 from compiler.taskgraph import build_edges, build_edges_naive, explain, universe_of
+from gtdomain.ir import Domain
 
 REPO = Path(__file__).resolve().parents[2]
 ALFRED = REPO / "domains" / "alfred.gt"

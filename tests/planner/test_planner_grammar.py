@@ -7,9 +7,10 @@ import random
 import pytest
 import xgrammar as xgr
 
-from compiler.backends.decoding import plan_grammar, write_decoding_files
+from compiler.backends.decoding import write_decoding_files
 from graphthink.plan import Step, format_answer
 from graphthink.planner.verify import env_members, verify_steps
+from gtdomain.decoding import plan_grammar
 
 ENV = {"obj": ["Apple", "Knife", "Tomato", "TomatoSliced"], "rec": ["CounterTop", "Fridge", "Microwave"],
        "mov": ["Bowl"], "spec": ["Fridge", "Microwave"], "fixture": []}

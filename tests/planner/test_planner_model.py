@@ -9,8 +9,8 @@ import sys
 import pytest
 import xgrammar as xgr
 
-from compiler.backends.decoding import plan_grammar
 from graphthink.planner import Planner, TransformersBackend
+from gtdomain.decoding import plan_grammar
 
 ENV = {"obj": ["Apple", "Knife", "Tomato", "TomatoSliced"], "rec": ["CounterTop", "Fridge", "Microwave"],
        "mov": ["Bowl"], "spec": ["Fridge", "Microwave"]}

@@ -6,8 +6,9 @@ import json
 
 import pytest
 
-from compiler.backends.prompt import STRATEGIES, edge_lines, prompt_template, render, write_prompt_files
+from compiler.backends.prompt import write_prompt_files
 from graphthink.planner.prompting import Example, PromptBuilder, load_examples
+from gtdomain.prompts import STRATEGIES, edge_lines, prompt_template, render
 
 ENV = {"obj": ["Apple"], "rec": ["CounterTop"], "mov": [], "spec": ["Microwave"]}
 

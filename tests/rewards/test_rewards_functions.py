@@ -11,9 +11,10 @@ from pathlib import Path
 
 import pytest
 
-from compiler.backends.rewards import REWARD_SPEC_FILE, reward_spec, write_reward_files
+from compiler.backends.rewards import write_reward_files
 from graphthink.domain import load_domain
 from graphthink.rewards import ABLATIONS, RewardScorer, ablation_settings, reward_functions
+from gtdomain.rewards import REWARD_SPEC_FILE, reward_spec
 
 ROOT = Path(__file__).resolve().parents[2]
 ENV = {"obj": ["Potato", "Knife"], "rec": ["CounterTop", "Microwave"], "mov": ["Bowl"], "spec": ["Microwave"]}
@@ -118,7 +119,7 @@ def test_reward_spec_matches_the_domain(domain, tmp_path):
 
 
 def test_compiler_backend_does_not_import_graphthink():
-    code = ("import sys, compiler.backends.rewards as r; from compiler import compile_file; "
+    code = ("import sys, compiler.backends.rewards, gtdomain.rewards as r; from compiler import compile_file; "
             "r.reward_spec(compile_file('domains/alfred.gt')); "
             "sys.exit(any(m.split('.')[0] == 'graphthink' for m in sys.modules))")
     assert subprocess.run([sys.executable, "-c", code], cwd=ROOT).returncode == 0

@@ -11,8 +11,8 @@ import itertools
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING
 
-from compiler.ir import Literal, Term
 from graphthink.envs.alfred.types import ConditionResult, GoalReport
+from gtdomain.ir import Literal, Term
 
 if TYPE_CHECKING:
     from graphthink.envs.alfred.world import AlfredWorld

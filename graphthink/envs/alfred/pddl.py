@@ -18,10 +18,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
 
-from compiler.ir import Literal
 from graphthink.envs.alfred.data import REPO_ROOT
 from graphthink.envs.alfred.types import CLOSE, GOTO, OPEN, PICKUP, PUT, SLICE, TOGGLE_OFF, TOGGLE_ON, Feedback
 from graphthink.envs.alfred.world import AlfredWorld
+from gtdomain.ir import Literal
 
 FIXED_DOMAIN = REPO_ROOT / "domains" / "data" / "alfred_fixed.pddl"
 AGENT = "agent0"

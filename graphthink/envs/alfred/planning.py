@@ -17,11 +17,11 @@ from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
 
-from compiler.ir import Literal
 from graphthink.envs.alfred.data import SLICES_PER_OBJECT
 from graphthink.envs.alfred.pddl import FIXED_DOMAIN, Atom, PddlTask, Validator, _goal, _scene, pname
 from graphthink.envs.alfred.world import AlfredWorld
 from graphthink.plan import Step
+from gtdomain.ir import Literal
 
 _ACTIONS = {n.lower(): n for n in re.findall(r"\(:action (\w+)", FIXED_DOMAIN.read_text(encoding="utf-8"))}
 _PICKS = ("PickupObject", "PickupReceptacleObject", "PickupObjectFromReceptacleObject")

@@ -22,7 +22,6 @@ import zlib
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
-from compiler.ir import Domain, Literal, TaskType
 from graphthink.envs.alfred.data import SLICES_PER_OBJECT, Classes, FloorPlan, classes, floor_plan
 from graphthink.envs.alfred.goals import check_literals
 from graphthink.envs.alfred.thor import HEAT_SOURCES, THOR_PROPERTIES, WATER_SOURCES
@@ -55,6 +54,7 @@ from graphthink.envs.alfred.types import (
     Observation,
     Seen,
 )
+from gtdomain.ir import Domain, Literal, TaskType
 
 KNIVES = ("Knife", "ButterKnife")
 BASINS = ("SinkBasin", "BathtubBasin")

@@ -15,12 +15,12 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from compiler.ir import Domain
 from graphthink.datasets.virtualhome import VHTask
 from graphthink.envs.virtualhome.env import VirtualHomeEnv
 from graphthink.envs.virtualhome.runner import ERROR_CATEGORIES, run_plan
 from graphthink.envs.virtualhome.scene import scene_view
 from graphthink.plan import Step
+from gtdomain.ir import Domain
 
 # task -> (steps, "" or "category: message" when no plan could be made, e.g. "parsing: ...", "unsupported: ...")
 PlanFn = Callable[[VHTask], tuple[list[Step], str]]

@@ -16,10 +16,10 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
-from compiler.ir import Domain
 from graphthink.envs.virtualhome.resources import identifier
 from graphthink.plan import Step
 from graphthink.semantics import BindStatus, bind
+from gtdomain.ir import Domain
 
 TARGET = "virtualhome"
 NAMES_JSON = Path(__file__).resolve().parents[3] / "domains" / "data" / "virtualhome_names.json"

@@ -11,11 +11,11 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
-from compiler.ir import Domain
 from graphthink.envs.virtualhome.env import StepResult, VirtualHomeEnv
 from graphthink.envs.virtualhome.goals import Goal
 from graphthink.envs.virtualhome.grounding import Grounder, GroundingError, Line, expand
 from graphthink.plan import Step
+from gtdomain.ir import Domain
 
 ERROR_CATEGORIES = ("parsing", "hallucination", "argument_count", "wrong_order", "missing_step", "affordance",
                     "additional_step")

@@ -14,11 +14,11 @@ from collections import Counter
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
-from compiler.ir import Domain
 from graphthink.envs.virtualhome.goals import Goal
 from graphthink.envs.virtualhome.grounding import name_map
 from graphthink.envs.virtualhome.resources import identifier
 from graphthink.simulate import GoalAtom
+from gtdomain.ir import Domain
 
 Atom = tuple[str, ...]
 STATE_PREDICATES = {"ON": ("is_on", True), "OFF": ("is_on", False), "OPEN": ("opened", True),

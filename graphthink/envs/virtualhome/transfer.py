@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from compiler.ir import Domain
 from graphthink.envs.virtualhome.scene import Naming
 from graphthink.plan import Step
+from gtdomain.ir import Domain
 
 SUBTASK = {"Walk": "GotoLocation", "PickUp": "PickupObject", "Put": "PutObject", "PutIn": "PutObject",
            "Open": "OpenObject", "Close": "CloseObject", "SwitchOn": "ToggleObject", "SwitchOff": "ToggleObjectOff",
