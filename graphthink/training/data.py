@@ -16,7 +16,6 @@ from graphthink.planner.prompting import PromptBuilder
 from gtdomain.ir import Domain
 
 REQUIRED = ("instruction", "env_objects", "gt_plan")
-REWARD_COLUMNS = ("env_objects", "gt_plan", "critical", "task_type")
 
 
 def load_rows(path: str | Path) -> list[dict[str, Any]]:

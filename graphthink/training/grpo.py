@@ -155,21 +155,3 @@ def train(domain: Domain, dataset: str | Path | list[dict[str, Any]], config: Tr
             plot = plot_rewards(metrics_path, out / "reward_curve.png",
                                 title=f"GRPO on {Path(dataset_label).name} ({settings['label']})")
     return TrainResult(str(out), str(out / "model"), str(metrics_path), plot, trainer.state.global_step)
-
-
-def export_checkpoint(checkpoint: str | Path, target: str | Path, model: str | None = None) -> str:
-    """Merge a LoRA checkpoint (checkpoints/checkpoint-N, or final-adapter) into the base model and save a plain
-    HF model dir at `target` (what a run writes to model/ when it finishes)."""
-    import torch
-    from peft import PeftModel
-    from transformers import AutoModelForCausalLM, AutoTokenizer
-
-    from graphthink.models import resolve_model_dir
-
-    ckpt = Path(checkpoint)
-    if not (ckpt / "adapter_config.json").is_file():
-        raise FileNotFoundError(f"{ckpt}: no LoRA adapter here (adapter_config.json)")
-    base_dir = resolve_model_dir(model)
-    base = AutoModelForCausalLM.from_pretrained(base_dir, dtype=torch.float32)
-    _write_model(PeftModel.from_pretrained(base, str(ckpt)), AutoTokenizer.from_pretrained(base_dir), Path(target))
-    return str(target)
