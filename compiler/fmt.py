@@ -24,7 +24,7 @@ from lark.exceptions import UnexpectedInput
 from compiler.atomic import write_file
 from compiler.diagnostics import render_text
 from compiler.loader import display_path, read_source
-from compiler.syntax import _COMMENT_OR_STRING, LineIndex, grammar_path, parse_text
+from compiler.syntax import _COMMENT_OR_STRING, LineIndex, grammar_text, parse_text
 
 WIDTH = 120
 INDENT = "  "
@@ -40,7 +40,7 @@ class FormatError(Exception):
 
 @lru_cache(maxsize=1)
 def _parser() -> Lark:
-    return Lark(grammar_path().read_text(encoding="utf-8"), parser="lalr", propagate_positions=True,
+    return Lark(grammar_text(), parser="lalr", propagate_positions=True,
                 maybe_placeholders=True, keep_all_tokens=True)
 
 

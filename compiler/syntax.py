@@ -6,6 +6,7 @@ import bisect
 import re
 from dataclasses import dataclass
 from functools import lru_cache
+from importlib import resources
 from pathlib import Path
 
 from lark import Lark, Token, Tree
@@ -14,10 +15,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 from compiler import ast
 from compiler.diagnostics import Diagnostic
 
-GRAMMAR_CANDIDATES = (
-    Path(__file__).resolve().parent.parent / "grammar" / "gt.lark",
-    Path(__file__).resolve().parent / "gt.lark",
-)
+REPO_GRAMMAR = Path(__file__).resolve().parent.parent / "grammar" / "gt.lark"
 
 TOP_LEVEL_KEYWORDS = (
     "domain", "extends", "import", "metaclass", "predicate", "init", "exclusive",
@@ -35,17 +33,21 @@ TERMINAL_NAMES = {
 }
 
 
-def grammar_path() -> Path:
-    for candidate in GRAMMAR_CANDIDATES:
-        if candidate.is_file():
-            return candidate
-    raise FileNotFoundError("gt.lark grammar not found next to the compiler")
+def grammar_text() -> str:
+    """The .gt grammar: the repository's grammar/gt.lark in a checkout, the package data compiler/gt.lark in an
+    installed wheel."""
+    shipped = resources.files("compiler").joinpath("gt.lark")
+    if shipped.is_file():
+        return shipped.read_text(encoding="utf-8")
+    if not REPO_GRAMMAR.is_file():
+        raise FileNotFoundError("gt.lark grammar not found: neither the package's compiler/gt.lark nor grammar/gt.lark")
+    return REPO_GRAMMAR.read_text(encoding="utf-8")
 
 
 @lru_cache(maxsize=1)
 def parser() -> Lark:
     return Lark(
-        grammar_path().read_text(encoding="utf-8"),
+        grammar_text(),
         parser="lalr",
         propagate_positions=True,
         maybe_placeholders=True,

@@ -3,29 +3,42 @@
 from __future__ import annotations
 
 from functools import lru_cache
+from importlib import resources
 from pathlib import Path
 
-from compiler import compile_file
+from compiler import Severity, compile_file
 from gtdomain.ir import Domain
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
-DEFAULT_DOMAIN = REPO_ROOT / "domains" / "alfred.gt"
+
+
+def resource(relpath: str | Path) -> Path:
+    """A shipped file named by its path in the repository (`domains/alfred.gt`, `domains/data/...`): the
+    installed package's copy (the wheel ships domains/ as graphthink/domains) or, in a checkout, the
+    repository's."""
+    shipped = resources.files("graphthink").joinpath(str(relpath))
+    return Path(str(shipped)) if shipped.is_file() else REPO_ROOT / relpath
+
+
+DEFAULT_DOMAIN = resource("domains/alfred.gt")
 
 
 @lru_cache(maxsize=16)
-def _load(path: str, mtime: float) -> Domain:
+def _load(path: str, mtime: float, level: Severity) -> Domain:
     p = Path(path)
     if p.is_dir():
         return Domain.from_json((p / "domain.json").read_text(encoding="utf-8"))
     if p.suffix == ".json":
         return Domain.from_json(p.read_text(encoding="utf-8"))
-    return compile_file(p)
+    return compile_file(p, level)
 
 
-def load_domain(path: str | Path | None = None) -> Domain:
-    """The domain IR for `path` (default: domains/alfred.gt). Raises compiler.CompileError on bad sources."""
+def load_domain(path: str | Path | None = None, level: Severity = Severity.ERROR) -> Domain:
+    """The domain IR for `path` (default: domains/alfred.gt). A .gt file is compiled at error level `level`
+    (compiler.compile_file: CompileError on errors, on warnings too with Severity.WARNING, else each warning
+    issued once as a CompileWarning); a build dir or IR JSON was checked when gtc wrote it."""
     p = Path(path) if path is not None else DEFAULT_DOMAIN
     if not p.exists():
         raise FileNotFoundError(f"domain not found: {p}")
     stamp = max((f.stat().st_mtime for f in ([p] if p.is_file() else p.iterdir())), default=0.0)
-    return _load(str(p.resolve()), stamp)
+    return _load(str(p.resolve()), stamp, level)

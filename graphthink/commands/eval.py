@@ -81,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
             return _fail(err)
 
     from graphthink.datasets.rows import check_rows, read_rows
-    from graphthink.domain import REPO_ROOT, load_domain
+    from graphthink.domain import load_domain, resource
     from graphthink.eval import evaluate, make_planner, results, summarize, write_report
     from graphthink.eval.planners import PLANNERS
 
@@ -95,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
     names, err = _names(args.planner, PLANNERS, "planner")
     if err:
         return _fail(err)
-    domain_path = args.domain or str(REPO_ROOT / rows[0].domain)
+    domain_path = args.domain or str(resource(rows[0].domain))
     domain = load_domain(domain_path)
     missing = sorted({r.task_type for r in rows} - set(domain.task_by_name))
     if missing:

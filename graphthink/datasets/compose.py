@@ -19,7 +19,7 @@ from graphthink.datasets.scene import scene
 from graphthink.datasets.tasks import TaskInstance, _base, gt_plan, sample_args
 from graphthink.datasets.text import render
 from graphthink.datasets.world_check import run_in_semantics, world_supports
-from graphthink.domain import REPO_ROOT
+from graphthink.domain import resource
 from graphthink.envs.alfred import AlfredWorld
 from graphthink.executor import Executor
 
@@ -60,7 +60,7 @@ def join_instructions(parts: Sequence[str], rng: random.Random) -> str:
 def compose_row(floor_plan: str, seed: int, k: int, rid: str, rng: random.Random, stats: Stats,
                 paraphrase: float = 0.5) -> Row | None:
     """One composed row of `k` parts in `floor_plan`, or None (reason counted) when it cannot be built."""
-    sc = scene(str(REPO_ROOT / ALFRED), floor_plan)
+    sc = scene(str(resource(ALFRED)), floor_plan)
     world = AlfredWorld.from_floor_plan(floor_plan, seed)
     types = rng.sample(ALFRED_TYPES, k)
     types.sort(key=lambda t: t in LAST_ONLY)

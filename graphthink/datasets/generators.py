@@ -14,7 +14,7 @@ from graphthink.datasets.rows import Row
 from graphthink.datasets.scene import scene
 from graphthink.datasets.tasks import TaskInstance, count_args, gt_plan, sample_args
 from graphthink.datasets.world_check import run_in_semantics, run_in_world
-from graphthink.domain import REPO_ROOT, load_domain
+from graphthink.domain import load_domain, resource
 from graphthink.envs.alfred import AlfredWorld, classes, floor_plans
 from graphthink.envs.alfred.world import INSTANCE_COUNTS
 
@@ -64,8 +64,8 @@ def split_floor_plans(split: str) -> tuple[str, ...]:
 def spec_for(name: str) -> Spec:
     if name in SPLITS:
         return Spec(name, ALFRED, ALFRED_TYPES, split_floor_plans(name))
-    domain = load_domain(REPO_ROOT / (LONG if name == "long" else NOVEL))
-    base = set(load_domain(REPO_ROOT / ALFRED).task_by_name)
+    domain = load_domain(resource(LONG if name == "long" else NOVEL))
+    base = set(load_domain(resource(ALFRED)).task_by_name)
     types = tuple(t.name for t in domain.tasks if t.name not in base)
     if name == "long":
         return Spec(name, LONG, types, floor_plans(), HORIZON["long"])
@@ -90,7 +90,7 @@ def make_row(spec: Spec, task_type: str, floor_plan: str, seed: int, rid: str, s
              taken: Callable[[tuple], bool] = lambda key: False) -> Row | None:
     """One row, or None (with the reason counted) when the task is infeasible here, already used up (`taken`),
     already achieved in the initial world, or its plan fails."""
-    domain_path = str(REPO_ROOT / spec.domain)
+    domain_path = str(resource(spec.domain))
     sc = scene(domain_path, floor_plan)
     task = sc.domain.task_by_name[task_type]
     world = AlfredWorld.from_floor_plan(floor_plan, seed)
@@ -133,7 +133,7 @@ def capacity(spec: Spec, need: int) -> dict[str, int]:
     """Distinct (scene, task, objects) combinations per task type whose goal is reachable at the type level,
     counted up to `need` per type (a cheap upper bound on what the generator can produce)."""
     out: dict[str, int] = {}
-    domain_path = str(REPO_ROOT / spec.domain)
+    domain_path = str(resource(spec.domain))
     for task_type in spec.task_types:
         total = 0
         for fp in spec.floor_plans:

@@ -18,11 +18,11 @@ from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
-from graphthink.domain import REPO_ROOT
+from graphthink.domain import resource
 from gtdomain.ir import Domain
 
 WORDS_FILE = Path(__file__).with_name("data") / "alfred_words.json"
-CLASSES_FILE = REPO_ROOT / "domains" / "data" / "alfred_classes.json"
+CLASSES_FILE = resource("domains/data/alfred_classes.json")
 _WORD = re.compile(r"[a-z]+")
 
 

@@ -18,7 +18,7 @@ import statistics
 import sys
 from pathlib import Path
 
-from graphthink.domain import REPO_ROOT, load_domain
+from graphthink.domain import load_domain, resource
 from graphthink.eval.judge import Judgement, judge
 from graphthink.eval.judge import summarize as summarize_judgements
 from graphthink.planner.backends import Backend
@@ -46,7 +46,7 @@ def evaluate(backend: Backend, rows: list[dict], strategy: str, constrained: boo
     bar = tqdm(total=len(rows), desc=f"{strategy}/{'constrained' if constrained else 'free'}", disable=not progress,
                file=sys.stderr)
     for dom_path, idx in by_domain.items():
-        domain = load_domain(REPO_ROOT / dom_path)
+        domain = load_domain(resource(dom_path))
         planner = Planner(domain, backend, strategy=strategy, constrained=constrained, examples=examples,
                           max_new_tokens=max_new_tokens)
         for j in range(0, len(idx), batch_size):

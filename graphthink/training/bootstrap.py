@@ -16,11 +16,12 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from graphthink.domain import resource
 from gtdomain import prompts
 from gtdomain.ir import Domain, TaskType
 
 UNSEEN_SCENES = (10, 219, 308, 424)  # ALFRED's valid_unseen floor plans
-CLASSES_FILE = Path(__file__).resolve().parents[2] / "domains" / "data" / "alfred_classes.json"
+CLASSES_FILE = resource("domains/data/alfred_classes.json")
 
 
 def layouts_dir() -> Path:

@@ -14,8 +14,9 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
-REPO_ROOT = Path(__file__).resolve().parents[3]
-CLASSES_JSON = REPO_ROOT / "domains" / "data" / "alfred_classes.json"
+from graphthink.domain import resource
+
+CLASSES_JSON = resource("domains/data/alfred_classes.json")
 GRID = 0.25  # metres per MoveAhead in AI2-THOR
 _TYPE_ALIASES = {"Sink": "SinkBasin", "Bathtub": "BathtubBasin"}
 _APPLIANCES = ("StoveBurner", "CoffeeMachine", "Toaster")

@@ -18,12 +18,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
 
-from graphthink.envs.alfred.data import REPO_ROOT
+from graphthink.domain import resource
 from graphthink.envs.alfred.types import CLOSE, GOTO, OPEN, PICKUP, PUT, SLICE, TOGGLE_OFF, TOGGLE_ON, Feedback
 from graphthink.envs.alfred.world import AlfredWorld
 from gtdomain.ir import Literal
 
-FIXED_DOMAIN = REPO_ROOT / "domains" / "data" / "alfred_fixed.pddl"
+FIXED_DOMAIN = resource("domains/data/alfred_fixed.pddl")
 AGENT = "agent0"
 DOMAIN_CONSTANTS = {"SinkBasinType", "BathtubBasinType", "MicrowaveType", "FridgeType", "KnifeType",
                     "ButterKnifeType"}

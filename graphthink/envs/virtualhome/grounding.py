@@ -14,15 +14,15 @@ import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
-from pathlib import Path
 
+from graphthink.domain import resource
 from graphthink.envs.virtualhome.resources import identifier
 from graphthink.plan import Step
 from graphthink.semantics import BindStatus, bind
 from gtdomain.ir import Domain
 
 TARGET = "virtualhome"
-NAMES_JSON = Path(__file__).resolve().parents[3] / "domains" / "data" / "virtualhome_names.json"
+NAMES_JSON = resource("domains/data/virtualhome_names.json")
 
 
 @lru_cache(maxsize=1)
