@@ -10,7 +10,7 @@ from pathlib import Path
 
 from compiler import check_file
 from compiler.atomic import OutputError
-from compiler.diagnostics import Diagnostic, render_json, render_text
+from compiler.diagnostics import Diagnostic, Severity, render_json, render_text
 
 EXIT_OK, EXIT_DIAGNOSTICS, EXIT_UNUSABLE, EXIT_INTERNAL = 0, 1, 2, 3
 
@@ -28,10 +28,14 @@ def _report(diags: list[Diagnostic], texts: dict[str, str], fmt: str) -> None:
         print(f"{errors} error(s), {warnings} warning(s)", file=stream)
 
 
-def _exit_code(diags: list[Diagnostic]) -> int:
+def _exit_code(diags: list[Diagnostic], level: Severity = Severity.ERROR) -> int:
     if any(d.code == "E801" for d in diags):
         return EXIT_UNUSABLE
-    return EXIT_DIAGNOSTICS if any(d.is_error for d in diags) else EXIT_OK
+    return EXIT_DIAGNOSTICS if any(d.fails(level) for d in diags) else EXIT_OK
+
+
+def _level(args: argparse.Namespace) -> Severity:
+    return Severity.WARNING if args.werror else Severity.ERROR
 
 
 def cmd_check(args: argparse.Namespace) -> int:
@@ -42,9 +46,10 @@ def cmd_check(args: argparse.Namespace) -> int:
         texts.update(file_texts)
         all_diags += [d for d in diags if d not in all_diags]
     _report(all_diags, texts, args.format)
-    if args.format == "text" and not any(d.is_error for d in all_diags):
+    code = _exit_code(all_diags, _level(args))
+    if args.format == "text" and code == EXIT_OK:
         print(f"ok: {', '.join(args.files)}", file=sys.stderr)
-    return _exit_code(all_diags)
+    return code
 
 
 def _compile_or_report(path: str, fmt: str = "text"):
@@ -124,6 +129,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("check", help="report every diagnostic of one or more .gt files")
     p.add_argument("files", nargs="+")
     p.add_argument("--format", choices=("text", "json"), default="text")
+    p.add_argument("--Werror", dest="werror", action="store_true", help="treat warnings as errors (exit 1)")
     p.set_defaults(run=cmd_check)
     p = sub.add_parser("compile", help="compile a domain into a build directory")
     p.add_argument("file")

@@ -5,7 +5,8 @@ from __future__ import annotations
 import difflib
 import json
 from collections.abc import Iterable
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
+from enum import Enum
 
 from compiler.ast import Span
 
@@ -48,24 +49,55 @@ CODES: dict[str, str] = {
 }
 
 
+class Severity(str, Enum):
+    ERROR = "error"
+    WARNING = "warning"
+
+
+# Bound to the code table: E codes are errors, W codes warnings; a diagnostic takes its code's severity.
+SEVERITY: dict[str, Severity] = {c: Severity.WARNING if c.startswith("W") else Severity.ERROR for c in CODES}
+
+
+@dataclass(frozen=True)
+class Related:
+    """Another place a diagnostic points at (`first declared here`)."""
+
+    message: str
+    span: Span
+
+
 @dataclass(frozen=True)
 class Diagnostic:
     code: str
     message: str
     span: Span
-    severity: str = "error"
     expected: str = ""
     found: str = ""
     suggestion: str = ""
+    related: tuple[Related, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.code not in SEVERITY:
+            raise ValueError(f"unknown diagnostic code {self.code!r}")
+
+    @property
+    def severity(self) -> Severity:
+        return SEVERITY[self.code]
 
     @property
     def is_error(self) -> bool:
-        return self.severity == "error"
+        return self.severity is Severity.ERROR
+
+    def fails(self, level: Severity) -> bool:
+        """Whether this diagnostic stops compilation at error level `level` (WARNING: warnings stop it too)."""
+        return self.is_error or level is Severity.WARNING
 
     def location(self) -> str:
-        if self.span.line <= 0:
-            return self.span.file
-        return f"{self.span.file}:{self.span.line}:{self.span.column}"
+        return _location(self.span)
+
+
+def _location(span: Span) -> str:
+    return span.file if span.line <= 0 else f"{span.file}:{span.line}:{span.column}"
 
 
 def did_you_mean(name: str, candidates: Iterable[str]) -> str:
@@ -81,7 +113,7 @@ def did_you_mean(name: str, candidates: Iterable[str]) -> str:
 
 def render_text(diag: Diagnostic, sources: dict[str, str]) -> str:
     """Human-readable form with the source line and a caret under the span."""
-    head = f"{diag.location()}: {diag.severity}[{diag.code}]: {diag.message}"
+    head = f"{diag.location()}: {diag.severity.value}[{diag.code}]: {diag.message}"
     lines = [head]
     text = sources.get(diag.span.file)
     if text is not None and diag.span.line >= 1:
@@ -100,25 +132,32 @@ def render_text(diag: Diagnostic, sources: dict[str, str]) -> str:
         lines.append(f"  found:    {diag.found}")
     if diag.suggestion:
         lines.append(f"  help:     {diag.suggestion}")
+    lines += [f"  note:     {_location(r.span)}: {r.message}" for r in diag.related]
     return "\n".join(lines)
 
 
 def render_json(diags: list[Diagnostic]) -> str:
-    rows = []
-    for d in diags:
-        row = asdict(d)
-        row["file"], row["line"], row["column"] = d.span.file, d.span.line, d.span.column
-        del row["span"]
-        rows.append(row)
+    rows = [{"code": d.code, "message": d.message, "severity": d.severity.value, "expected": d.expected,
+             "found": d.found, "suggestion": d.suggestion, "file": d.span.file, "line": d.span.line,
+             "column": d.span.column,
+             "related": [{"message": r.message, "file": r.span.file, "line": r.span.line, "column": r.span.column}
+                         for r in d.related]}
+            for d in diags]
     return json.dumps(rows, indent=2, ensure_ascii=False)
 
 
 class CompileError(Exception):
-    """Raised by the Python API when a domain has errors; carries every diagnostic."""
+    """Raised by the Python API when a domain has diagnostics at its error level; carries every diagnostic."""
 
-    def __init__(self, diagnostics: list[Diagnostic], sources: dict[str, str] | None = None):
+    def __init__(self, diagnostics: list[Diagnostic], sources: dict[str, str] | None = None,
+                 level: Severity = Severity.ERROR):
         self.diagnostics = diagnostics
         self.sources = sources or {}
-        errors = [d for d in diagnostics if d.is_error]
-        first = render_text(errors[0], self.sources) if errors else "compilation failed"
-        super().__init__(f"{len(errors)} error(s); first:\n{first}")
+        failing = [d for d in diagnostics if d.fails(level)]
+        first = render_text(failing[0], self.sources) if failing else "compilation failed"
+        kind = "error(s)" if level is Severity.ERROR else "error(s) or warning(s)"
+        super().__init__(f"{len(failing)} {kind}; first:\n{first}")
+
+
+class CompileWarning(UserWarning):
+    """A compiled domain's warning (gtc's W codes), issued by the Python API below its error level."""

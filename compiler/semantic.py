@@ -9,7 +9,7 @@ from collections import deque
 from dataclasses import dataclass, field
 
 from compiler import ast
-from compiler.diagnostics import Diagnostic, did_you_mean
+from compiler.diagnostics import Diagnostic, Related, did_you_mean
 from compiler.loader import Program
 from compiler.taskgraph import Universe, build_edges, start_nodes
 from compiler.version import COMPILER_VERSION
@@ -44,11 +44,9 @@ class Analyzer:
         self.scope = Scope()
         self._members: set[str] | None = None
 
-    def error(self, code: str, message: str, span: ast.Span, **kw: str) -> None:
-        self.diags.append(Diagnostic(code, message, span, **kw))
-
-    def warn(self, code: str, message: str, span: ast.Span, **kw: str) -> None:
-        self.diags.append(Diagnostic(code, message, span, severity="warning", **kw))
+    def report(self, code: str, message: str, span: ast.Span, related: tuple[Related, ...] = (), **kw: str) -> None:
+        """One diagnostic; its severity is its code's (compiler.diagnostics.SEVERITY)."""
+        self.diags.append(Diagnostic(code, message, span, related=related, **kw))
 
     # ---- collection -------------------------------------------------------------------------
     def collect(self) -> None:
@@ -57,13 +55,13 @@ class Analyzer:
             is_root = unit.role == "root"
             domains = [d for d in unit.source.declarations if isinstance(d, ast.DomainDecl)]
             if is_root and not domains:
-                self.error("E004", "missing domain declaration", ast.Span(unit.source.path, 1, 1),
-                           expected='domain NAME "description" at the top of the file', found="no 'domain' line",
-                           suggestion='add: domain my_domain "What this domain is about"')
+                self.report("E004", "missing domain declaration", ast.Span(unit.source.path, 1, 1),
+                            expected='domain NAME "description" at the top of the file', found="no 'domain' line",
+                            suggestion='add: domain my_domain "What this domain is about"')
             for extra in domains[1:]:
-                self.error("E004", f"second domain declaration '{extra.name}'", extra.span,
-                           expected="exactly one 'domain' per file", found=f"domain {extra.name}",
-                           suggestion=f"this file already declares domain '{domains[0].name}'")
+                self.report("E004", f"second domain declaration '{extra.name}'", extra.span,
+                            expected="exactly one 'domain' per file", found=f"domain {extra.name}",
+                            suggestion=f"this file already declares domain '{domains[0].name}'")
             if is_root and domains:
                 sc.domain, sc.description = domains[0], domains[0].description
             for decl in unit.source.declarations:
@@ -72,18 +70,19 @@ class Analyzer:
                 self._collect(decl)
 
     def _dup(self, kind: str, name: str, span: ast.Span, first: ast.Span) -> None:
-        self.error("E105", f"duplicate {kind} '{name}'", span, expected=f"a {kind} name declared once",
-                   found=f"'{name}', first declared at {first.file}:{first.line}:{first.column}",
-                   suggestion="rename it or remove one of the two declarations")
+        self.report("E105", f"duplicate {kind} '{name}'", span, expected=f"a {kind} name declared once",
+                    found=f"'{name}', first declared at {first.file}:{first.line}:{first.column}",
+                    suggestion="rename it or remove one of the two declarations",
+                    related=(Related("first declared here", first),))
 
     def _collect(self, decl: ast.Declaration) -> None:
         sc = self.scope
         if isinstance(decl, ast.MetaclassDecl):
             if decl.mode == "extend":
                 if decl.name not in sc.metaclasses:
-                    self.error("E101", f"'+=' extends undefined meta-class '{decl.name}'", decl.span,
-                               expected="a meta-class declared earlier or in a base domain", found=decl.name,
-                               suggestion=did_you_mean(decl.name, sc.metaclasses) or "declare it with '='")
+                    self.report("E101", f"'+=' extends undefined meta-class '{decl.name}'", decl.span,
+                                expected="a meta-class declared earlier or in a base domain", found=decl.name,
+                                suggestion=did_you_mean(decl.name, sc.metaclasses) or "declare it with '='")
                     return
                 sc.metaclasses[decl.name] += [m for m in decl.members if m not in sc.metaclasses[decl.name]]
                 return
@@ -98,16 +97,17 @@ class Analyzer:
                     return
             else:
                 members = decl.members
-            seen: set[str] = set()
+            seen: dict[str, ast.Span] = {}
             for m, sp in zip(decl.members, decl.member_spans, strict=False):
                 if m in seen:
-                    self.error("E105", f"member '{m}' listed twice in meta-class '{decl.name}'", sp)
-                seen.add(m)
+                    self.report("E105", f"member '{m}' listed twice in meta-class '{decl.name}'", sp,
+                                related=(Related("first listed here", seen[m]),))
+                seen.setdefault(m, sp)
             sc.metaclasses[decl.name] = list(dict.fromkeys(members))
             sc.metaclass_decl[decl.name] = decl
             if not members:
-                self.error("E205", f"meta-class '{decl.name}' has no members", decl.span,
-                           expected="at least one member", found="an empty list")
+                self.report("E205", f"meta-class '{decl.name}' has no members", decl.span,
+                            expected="at least one member", found="an empty list")
         elif isinstance(decl, ast.PredicateDecl):
             if decl.name in sc.predicates:
                 self._dup("predicate", decl.name, decl.span, sc.predicates[decl.name].span)
@@ -157,70 +157,70 @@ class Analyzer:
         seen: set[str] = set()
         for prm in params:
             if prm.name in seen:
-                self.error("E106", f"duplicate parameter '{prm.name}' in {owner}", prm.span)
+                self.report("E106", f"duplicate parameter '{prm.name}' in {owner}", prm.span)
             seen.add(prm.name)
             for cls, sp in zip(prm.classes, prm.class_spans, strict=False):
                 if cls not in self.scope.metaclasses:
-                    self.error("E101", f"undefined meta-class '{cls}'", sp,
-                               expected="one of: " + ", ".join(sorted(self.scope.metaclasses)), found=cls,
-                               suggestion=did_you_mean(cls, self.scope.metaclasses))
+                    self.report("E101", f"undefined meta-class '{cls}'", sp,
+                                expected="one of: " + ", ".join(sorted(self.scope.metaclasses)), found=cls,
+                                suggestion=did_you_mean(cls, self.scope.metaclasses))
             known = all(c in self.scope.metaclasses and c not in self.scope.unloaded for c in prm.classes)
             if prm.default is not None and known:
                 members = {m for c in prm.classes for m in self.scope.metaclasses[c]}
                 if prm.default not in members:
-                    self.error("E203", f"default '{prm.default}' of '{prm.name}' is not a member of "
-                               f"{'|'.join(prm.classes)}", prm.default_span or prm.span,
-                               expected=f"a member of {'|'.join(prm.classes)}", found=prm.default,
-                               suggestion=did_you_mean(prm.default, members))
+                    self.report("E203", f"default '{prm.default}' of '{prm.name}' is not a member of "
+                                f"{'|'.join(prm.classes)}", prm.default_span or prm.span,
+                                expected=f"a member of {'|'.join(prm.classes)}", found=prm.default,
+                                suggestion=did_you_mean(prm.default, members))
 
     def check_literal(self, lit: ast.Literal, params: dict[str, ast.Param], where: str, effect: bool = False) -> None:
         """`effect`: the literal is an effect, so a negative one may name `_` (`not in(o, _)`: o is in nothing)."""
         pred = self.scope.predicates.get(lit.predicate)
         if pred is None:
             sig = f"({', '.join(chr(120 + i) for i in range(len(lit.args)))})" if lit.args else ""
-            self.error("E102", f"undefined predicate '{lit.predicate}' in {where}", lit.span,
-                       expected="a declared predicate", found=lit.predicate,
-                       suggestion=did_you_mean(lit.predicate, self.scope.predicates)
-                       or f"declare it: predicate {lit.predicate}{sig}")
+            self.report("E102", f"undefined predicate '{lit.predicate}' in {where}", lit.span,
+                        expected="a declared predicate", found=lit.predicate,
+                        suggestion=did_you_mean(lit.predicate, self.scope.predicates)
+                        or f"declare it: predicate {lit.predicate}{sig}")
         elif len(pred.params) != len(lit.args):
-            self.error("E201", f"predicate '{lit.predicate}' takes {len(pred.params)} argument(s), "
-                       f"{len(lit.args)} given in {where}", lit.span,
-                       expected=f"{lit.predicate}({', '.join(pred.params)})",
-                       found=f"{lit.predicate}({', '.join(t.text() for t in lit.args)})")
+            self.report("E201", f"predicate '{lit.predicate}' takes {len(pred.params)} argument(s), "
+                        f"{len(lit.args)} given in {where}", lit.span,
+                        expected=f"{lit.predicate}({', '.join(pred.params)})",
+                        found=f"{lit.predicate}({', '.join(t.text() for t in lit.args)})")
         for term in lit.args:
             self.check_term(term, params, where, wildcard=effect and not lit.positive)
 
     def check_term(self, term: ast.Term, params: dict[str, ast.Param], where: str, wildcard: bool = False) -> None:
         if term.is_wildcard:
             if not wildcard:
-                self.error("E104", f"'_' is only allowed in critical subtasks and negative effects, not in {where}",
-                           term.span, expected="a parameter or a meta-class member", found="_",
-                           suggestion="'_' may stand in 'critical' steps and in 'not' effects (not in(o, _))")
+                self.report("E104", f"'_' is only allowed in critical subtasks and negative effects, not in {where}",
+                            term.span, expected="a parameter or a meta-class member", found="_",
+                            suggestion="'_' may stand in 'critical' steps and in 'not' effects (not in(o, _))")
             return
         if term.suffix and term.name not in params:
-            self.error("E104", f"derived name '{term.text()}' needs a parameter before '+'", term.span,
-                       expected="one of the parameters: " + ", ".join(params), found=term.name)
+            self.report("E104", f"derived name '{term.text()}' needs a parameter before '+'", term.span,
+                        expected="one of the parameters: " + ", ".join(params), found=term.name)
             return
         if term.name in params or term.suffix:
             return
         if term.name not in self.all_members() and not self.scope.unloaded:
-            self.error("E104", f"'{term.name}' is neither a parameter nor a meta-class member in {where}", term.span,
-                       expected="a parameter (" + ", ".join(params) + ") or a member of a meta-class" if params
-                       else "a member of a meta-class", found=term.name,
-                       suggestion=did_you_mean(term.name, [*params, *self.all_members()]))
+            self.report("E104", f"'{term.name}' is neither a parameter nor a meta-class member in {where}", term.span,
+                        expected="a parameter (" + ", ".join(params) + ") or a member of a meta-class" if params
+                        else "a member of a meta-class", found=term.name,
+                        suggestion=did_you_mean(term.name, [*params, *self.all_members()]))
 
     def check_template(self, template: str, params: dict[str, ast.Param], span: ast.Span, owner: str) -> None:
         try:
             fields = [f for _, f, _, _ in string.Formatter().parse(template) if f is not None]
         except ValueError as err:
-            self.error("E403", f"malformed template in {owner}: {err}", span)
+            self.report("E403", f"malformed template in {owner}: {err}", span)
             return
         for f in fields:
             name = f.split()[-1] if f.split() else f
             if name not in params:
-                self.error("E403", f"placeholder '{{{f}}}' in {owner} names no parameter", span,
-                           expected="{" + "}, {".join(params) + "}" if params else "no placeholders",
-                           found="{" + f + "}", suggestion=did_you_mean(name, params))
+                self.report("E403", f"placeholder '{{{f}}}' in {owner} names no parameter", span,
+                            expected="{" + "}, {".join(params) + "}" if params else "no placeholders",
+                            found="{" + f + "}", suggestion=did_you_mean(name, params))
 
     def check_contradictions(self, sub: ast.SubtaskDecl) -> None:
         for lits, code, what in ((sub.pre, "E601", "preconditions"), (sub.post, "E602", "effects")):
@@ -229,10 +229,10 @@ class Analyzer:
                 key = (lit.predicate, tuple(t.text() for t in lit.args))
                 other = seen.get(key)
                 if other is not None and other.positive != lit.positive:
-                    self.error(code, f"contradictory {what} of '{sub.name}': "
-                               f"{'' if other.positive else 'not '}{lit.predicate} and its negation", lit.span,
-                               expected=f"{what} that can hold together",
-                               found=f"{ast_text(lit)} both asserted and denied")
+                    self.report(code, f"contradictory {what} of '{sub.name}': "
+                                f"{'' if other.positive else 'not '}{lit.predicate} and its negation", lit.span,
+                                expected=f"{what} that can hold together",
+                                found=f"{ast_text(lit)} both asserted and denied")
                 seen[key] = lit
 
     def check_subtasks(self) -> None:
@@ -250,51 +250,51 @@ class Analyzer:
         for group in self.scope.exclusive:
             for name, sp in zip(group.predicates, group.predicate_spans, strict=False):
                 if name not in self.scope.predicates:
-                    self.error("E102", f"undefined predicate '{name}' in exclusive group", sp,
-                               expected="a declared predicate", found=name,
-                               suggestion=did_you_mean(name, self.scope.predicates))
+                    self.report("E102", f"undefined predicate '{name}' in exclusive group", sp,
+                                expected="a declared predicate", found=name,
+                                suggestion=did_you_mean(name, self.scope.predicates))
 
     def check_rules(self) -> None:
         for rule in self.scope.rules:
             for name, sp in ((rule.source, rule.source_span), (rule.target, rule.target_span)):
                 if name != "*" and name not in self.scope.subtasks:
-                    self.error("E103", f"{rule.kind} names undefined subtask '{name}'", sp or rule.span,
-                               expected="a declared subtask or '*'", found=name,
-                               suggestion=did_you_mean(name, self.scope.subtasks))
+                    self.report("E103", f"{rule.kind} names undefined subtask '{name}'", sp or rule.span,
+                                expected="a declared subtask or '*'", found=name,
+                                suggestion=did_you_mean(name, self.scope.subtasks))
 
     def check_translations(self) -> None:
         sc = self.scope
         for target, span in sc.translate_spans:
             if target not in sc.targets:
-                self.error("E301", f"unknown translation target '{target}'", span,
-                           expected="a target declared with 'target NAME { action ... }'"
-                           + (": " + ", ".join(sorted(sc.targets)) if sc.targets else ""), found=target,
-                           suggestion=did_you_mean(target, sc.targets))
+                self.report("E301", f"unknown translation target '{target}'", span,
+                            expected="a target declared with 'target NAME { action ... }'"
+                            + (": " + ", ".join(sorted(sc.targets)) if sc.targets else ""), found=target,
+                            suggestion=did_you_mean(target, sc.targets))
         for target, table in sc.translations.items():
             actions = sc.targets.get(target)
             for tr in table.values():
                 sub = sc.subtasks.get(tr.subtask)
                 if sub is None:
-                    self.error("E103", f"translation of undefined subtask '{tr.subtask}'", tr.span,
-                               expected="a declared subtask", found=tr.subtask,
-                               suggestion=did_you_mean(tr.subtask, sc.subtasks))
+                    self.report("E103", f"translation of undefined subtask '{tr.subtask}'", tr.span,
+                                expected="a declared subtask", found=tr.subtask,
+                                suggestion=did_you_mean(tr.subtask, sc.subtasks))
                 elif len(sub.params) != len(tr.params):
-                    self.error("E304", f"translation of '{tr.subtask}' names {len(tr.params)} parameter(s), "
-                               f"the subtask has {len(sub.params)}", tr.span,
-                               expected=f"{sub.name}({', '.join(p.name for p in sub.params)})",
-                               found=f"{tr.subtask}({', '.join(tr.params)})")
+                    self.report("E304", f"translation of '{tr.subtask}' names {len(tr.params)} parameter(s), "
+                                f"the subtask has {len(sub.params)}", tr.span,
+                                expected=f"{sub.name}({', '.join(p.name for p in sub.params)})",
+                                found=f"{tr.subtask}({', '.join(tr.params)})")
                 local = {n: ast.Param(n, (), tr.span) for n in tr.params}
                 for step in tr.steps:
                     if actions is not None and step.name not in actions:
-                        self.error("E302", f"'{step.name}' is not an action of target '{target}'", step.span,
-                                   expected="one of: " + ", ".join(sorted(actions)), found=step.name,
-                                   suggestion=did_you_mean(step.name, actions))
+                        self.report("E302", f"'{step.name}' is not an action of target '{target}'", step.span,
+                                    expected="one of: " + ", ".join(sorted(actions)), found=step.name,
+                                    suggestion=did_you_mean(step.name, actions))
                     elif actions is not None and len(actions[step.name].params) != len(step.args):
                         a = actions[step.name]
-                        self.error("E303", f"action '{step.name}' of '{target}' takes {len(a.params)} argument(s), "
-                                   f"{len(step.args)} given", step.span,
-                                   expected=f"{a.name}({', '.join(a.params)})",
-                                   found=f"{step.name}({', '.join(t.text() for t in step.args)})")
+                        self.report("E303", f"action '{step.name}' of '{target}' takes {len(a.params)} argument(s), "
+                                    f"{len(step.args)} given", step.span,
+                                    expected=f"{a.name}({', '.join(a.params)})",
+                                    found=f"{step.name}({', '.join(t.text() for t in step.args)})")
                     for term in step.args:
                         self.check_term(term, local, f"the translation of '{tr.subtask}'")
 
@@ -306,27 +306,27 @@ class Analyzer:
             params = {p.name: p for p in task.params}
             if not task.say or not task.goal:
                 missing = "instruction templates ('say')" if not task.say else "goal conditions ('goal')"
-                self.error("E404", f"task '{task.name}' has no {missing}", task.span,
-                           expected="say \"...\" and goal ... clauses", found=f"no {missing.split(' (')[0]}")
+                self.report("E404", f"task '{task.name}' has no {missing}", task.span,
+                            expected="say \"...\" and goal ... clauses", found=f"no {missing.split(' (')[0]}")
             for text, sp in zip(task.say, task.say_spans, strict=False):
                 self.check_template(re.sub(r"\{(a|an|the) ", "{", text), params, sp, f"task '{task.name}'")
             for lit in task.goal:
                 self.check_literal(lit, params, f"the goal of task '{task.name}'")
                 if lit.predicate in sc.predicates and (lit.predicate, lit.positive) not in achievable:
                     sign = "" if lit.positive else "not "
-                    self.error("E401", f"goal '{sign}{lit.predicate}' of task "
+                    self.report("E401", f"goal '{sign}{lit.predicate}' of task "
                                f"'{task.name}' is achieved by no subtask", lit.span,
                                expected=f"a subtask whose effects include {sign}{lit.predicate}(...)",
                                found="none", suggestion="add the effect to a subtask or drop the goal")
             for call in task.critical:
                 sub = sc.subtasks.get(call.name)
                 if sub is None:
-                    self.error("E402", f"critical subtask '{call.name}' of task '{task.name}' is not in the domain",
+                    self.report("E402", f"critical subtask '{call.name}' of task '{task.name}' is not in the domain",
                                call.span, expected="a declared subtask", found=call.name,
                                suggestion=did_you_mean(call.name, sc.subtasks))
                     continue
                 if len(sub.params) != len(call.args):
-                    self.error("E202", f"subtask '{sub.name}' takes {len(sub.params)} argument(s), "
+                    self.report("E202", f"subtask '{sub.name}' takes {len(sub.params)} argument(s), "
                                f"{len(call.args)} given", call.span,
                                expected=f"{sub.name}({', '.join(p.name for p in sub.params)})",
                                found=f"{call.name}({', '.join(t.text() for t in call.args)})")
@@ -346,11 +346,11 @@ class Analyzer:
                 return
             have = {m for c in tp.classes for m in sc.metaclasses[c]}
             if not have & want:
-                self.error("E204", f"'{term.name}' is {'|'.join(tp.classes)}, but '{call.name}' expects "
-                           f"{'|'.join(sp.classes)} for '{sp.name}'", term.span,
-                           expected='|'.join(sp.classes), found='|'.join(tp.classes))
+                self.report("E204", f"'{term.name}' is {'|'.join(tp.classes)}, but '{call.name}' expects "
+                            f"{'|'.join(sp.classes)} for '{sp.name}'", term.span,
+                            expected='|'.join(sp.classes), found='|'.join(tp.classes))
         elif term.name in self.all_members() and term.name not in want:
-            self.error("E204", f"'{term.name}' is not a member of {'|'.join(sp.classes)} "
+            self.report("E204", f"'{term.name}' is not a member of {'|'.join(sp.classes)} "
                        f"('{call.name}' parameter '{sp.name}')", term.span,
                        expected=f"a member of {'|'.join(sp.classes)}", found=term.name)
 
@@ -378,9 +378,9 @@ class Analyzer:
                 template=sub.template, pre=tuple(literal(x, names) for x in sub.pre),
                 post=tuple(literal(x, names) for x in sub.post)))
         overrides = tuple(ir.EdgeOverride(kind=r.kind, source=r.source, target=r.target, reason=r.reason)
-                          for r in sc.rules)
+                            for r in sc.rules)
         exclusive = tuple(ir.ExclusiveGroup(predicates=g.predicates, description=g.description)
-                          for g in sc.exclusive)
+                            for g in sc.exclusive)
         universe = Universe.build(sc.metaclasses, [g.predicates for g in exclusive])
         edges = build_edges(universe, subtasks, overrides)
         translations = {
@@ -413,7 +413,7 @@ class Analyzer:
                                     actions=tuple(ir.TargetAction(name=a.name, params=a.params,
                                                                   description=a.description)
                                                   for a in acts.values()))
-                          for n, acts in sc.targets.items()),
+                            for n, acts in sc.targets.items()),
             translations=translations, tasks=tuple(tasks), start_subtasks=())
 
     def graph_warnings(self, domain: ir.Domain) -> None:
@@ -441,22 +441,22 @@ class Analyzer:
         for s in domain.subtasks:
             decl = sc.subtasks[s.name]
             if s.name not in seen:
-                self.warn("W701", f"subtask '{s.name}' is unreachable from any start", decl.span,
-                          expected="a path from a subtask enabled by 'init'", found="no incoming path",
-                          suggestion="check its preconditions, add an 'init' fact or an 'allow' line")
+                self.report("W701", f"subtask '{s.name}' is unreachable from any start", decl.span,
+                            expected="a path from a subtask enabled by 'init'", found="no incoming path",
+                            suggestion="check its preconditions, add an 'init' fact or an 'allow' line")
             if s.name not in can_finish:
-                self.warn("W702", f"subtask '{s.name}' cannot lead to completion of any task", decl.span,
-                          expected="a path to a subtask that achieves a task goal", found="none")
+                self.report("W702", f"subtask '{s.name}' cannot lead to completion of any task", decl.span,
+                            expected="a path to a subtask that achieves a task goal", found="none")
         if not sc.init and sc.domain is not None:
             n = len(domain.start_subtasks)
-            self.warn("W704", f"domain '{domain.name}' has no 'init': nothing is known to hold at the start, so "
+            self.report("W704", f"domain '{domain.name}' has no 'init': nothing is known to hold at the start, so "
                       f"{n} of {len(domain.subtasks)} subtasks are start nodes", sc.domain.span,
                       expected="an 'init' line with the facts that hold at the start", found="no 'init'",
                       suggestion="add e.g. 'init hand_empty'")
         for target in domain.translations:
             for s in domain.subtasks:
                 if s.name not in domain.translations[target]:
-                    self.warn("W703", f"subtask '{s.name}' has no translation for target '{target}'",
+                    self.report("W703", f"subtask '{s.name}' has no translation for target '{target}'",
                               sc.subtasks[s.name].span)
 
 
@@ -493,9 +493,9 @@ def analyze(program: Program) -> tuple[ir.Domain | None, list[Diagnostic]]:
     if not domain.start_subtasks:
         span = an.scope.domain.span if an.scope.domain else ast.Span(program.root, 1, 1)
         what = "declares no subtasks" if not domain.subtasks else "has no subtask whose preconditions 'init' allows"
-        an.error("E405", f"domain '{domain.name}' {what}, so no plan can start", span,
-                 expected="at least one subtask that can run first", found="none",
-                 suggestion="add a subtask, or an 'init' fact its preconditions need")
+        an.report("E405", f"domain '{domain.name}' {what}, so no plan can start", span,
+                  expected="at least one subtask that can run first", found="none",
+                  suggestion="add a subtask, or an 'init' fact its preconditions need")
         return None, an.diags
     an.graph_warnings(domain)
     return domain, an.diags
