@@ -7,6 +7,7 @@ import importlib
 import os
 import pkgutil
 import sys
+import warnings
 
 import graphthink.commands as commands
 
@@ -20,10 +21,26 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_compile_warnings() -> None:
+    """A domain's compile warnings are printed as gtc prints them (their text, without Python's source line)."""
+    from compiler import CompileWarning
+
+    default = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        if issubclass(category, CompileWarning):
+            print(message, file=sys.stderr)
+        else:
+            default(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = show
+
+
 def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("HF_HUB_OFFLINE", "1")
     os.environ.setdefault("TRANSFORMERS_OFFLINE", "1")
     args = build_parser().parse_args(argv)
+    _show_compile_warnings()
     try:
         return int(args.run(args) or 0)
     except KeyboardInterrupt:

@@ -65,3 +65,12 @@ def test_gtc_check_werror_fails_on_warnings():
     assert plain.returncode == 0 and "ok:" in plain.stderr
     assert strict.returncode == 1 and "warning[W701]" in strict.stderr and "ok:" not in strict.stderr
     assert gtc("--Werror", "domains/alfred.gt").returncode == 0
+
+
+def test_the_graphthink_cli_prints_a_domains_warnings_as_gtc_does():
+    rel = WARNS.relative_to(ROOT)
+    code = ("from graphthink.cli import _show_compile_warnings; from graphthink.domain import load_domain; "
+            f"_show_compile_warnings(); load_domain({str(rel)!r})")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and out.stderr.startswith(f"{rel}:19:9: warning[W701]: subtask 'Lift'"), out.stderr
+    assert "CompileWarning" not in out.stderr
