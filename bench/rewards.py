@@ -174,18 +174,17 @@ def make_corpus(rows: list[dict], n: int, seed: int = 0) -> list[tuple[str, dict
     return out
 
 
-def _rows(path: str | None, domain: Domain) -> tuple[list[dict], str]:
+def _rows(path: str | None) -> tuple[list[dict], str]:
     from graphthink.training.data import load_rows
 
-    candidates = [path] if path else [str(ROOT / "data/generated/alfred_train.jsonl"),
-                                     str(ROOT / "runs/bootstrap/alfred_train.jsonl")]
+    candidates = [path] if path else [str(ROOT / "data/generated/alfred_train.jsonl")]
     for c in candidates:
         if c and Path(c).is_file():
             p = Path(c).resolve()
             return load_rows(p), str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else str(p)
-    from graphthink.training.bootstrap import generate
+    from graphthink.datasets.generators import generate, spec_for
 
-    return generate(domain, per_scene=2)["train"], "bootstrap rows generated in this run"
+    return [r.model_dump() for r in generate(spec_for("train"), 200)], "train rows generated in this run"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -199,7 +198,7 @@ def main(argv: list[str] | None = None) -> int:
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
     domain = load_domain()
-    rows, source = _rows(args.dataset, domain)
+    rows, source = _rows(args.dataset)
     corpus = make_corpus(rows, args.n)
     comps = [c for c, _ in corpus]
     envs = [r["env_objects"] for _, r in corpus]

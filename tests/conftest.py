@@ -28,3 +28,12 @@ def alfred_domain():
     from graphthink.domain import load_domain
 
     return load_domain()
+
+
+@pytest.fixture(scope="session")
+def alfred_rows():
+    """Rows of the datasets' generator as dicts (as JSONL has them): 42 train rows, 14 valid_unseen rows."""
+    from graphthink.datasets.generators import generate, spec_for
+
+    return {split: [r.model_dump() for r in generate(spec_for(split), n, progress=False)]
+            for split, n in (("train", 42), ("valid_unseen", 14))}

@@ -125,11 +125,9 @@ def test_compiler_backend_does_not_import_graphthink():
     assert subprocess.run([sys.executable, "-c", code], cwd=ROOT).returncode == 0
 
 
-def test_fast_scorer_agrees_with_the_reference_on_perturbed_rows(domain):
+def test_fast_scorer_agrees_with_the_reference_on_perturbed_rows(domain, alfred_rows):
     bench = _bench()
-    from graphthink.training.bootstrap import generate
-
-    rows = generate(domain, per_scene=7, only={1, 2, 201, 301, 401, 5})["train"]
+    rows = alfred_rows["train"]
     corpus = bench.make_corpus(rows, 800, seed=3)
     graph = bench.task_graph(domain)
     scorer = RewardScorer(domain)

@@ -9,17 +9,15 @@ from pathlib import Path
 import pytest
 
 from graphthink.cli import main
-from graphthink.domain import load_domain
-from graphthink.training.bootstrap import generate, write_jsonl
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.mark.slow
-def test_grpo_smoke_run_resume_and_load(tmp_path):
-    rows = generate(load_domain(), per_scene=4, only={1, 201})["train"]
+def test_grpo_smoke_run_resume_and_load(tmp_path, alfred_rows):
+    rows = alfred_rows["train"][:8]
     data = tmp_path / "train.jsonl"
-    write_jsonl(rows, data)
+    data.write_text("".join(json.dumps(r) + "\n" for r in rows))
     out = tmp_path / "run"
     base = ["train", "--dataset", str(data), "--config", str(ROOT / "configs" / "cpu_smoke.yaml"),
             "--output", str(out)]

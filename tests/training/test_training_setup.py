@@ -1,4 +1,4 @@
-"""Training setup without a model: configs, dataset rows, prompts, bootstrap rows, metrics and plots, CLI errors."""
+"""Training setup without a model: configs, dataset rows, prompts, generated rows, metrics and plots, CLI errors."""
 
 from __future__ import annotations
 
@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
+from graphthink.datasets.generators import split_floor_plans
 from graphthink.domain import load_domain
 from graphthink.plan import Step, format_answer
 from graphthink.rewards import RewardScorer
-from graphthink.training.bootstrap import generate, write_jsonl
 from graphthink.training.config import load_config
 from graphthink.training.data import grpo_dataset, load_rows, prompt_text
 from graphthink.training.metrics import plot_rewards, read_metrics
@@ -24,8 +24,8 @@ def domain():
 
 
 @pytest.fixture(scope="module")
-def rows(domain):
-    return generate(domain, per_scene=7, only={1, 10, 201, 301})
+def rows(alfred_rows):
+    return alfred_rows
 
 
 def test_shipped_configs_validate_and_build_trl_configs():
@@ -70,10 +70,11 @@ def test_bad_dataset_lines_name_file_and_line(tmp_path):
         load_rows(tmp_path / "missing.jsonl")
 
 
-def test_bootstrap_rows_follow_the_schema_and_their_gt_scores_full_reward(domain, rows):
+def test_generated_rows_follow_the_schema_and_their_gt_scores_full_reward(domain, rows):
     assert rows["train"] and rows["valid_unseen"]
-    assert {r["floor_plan"] for r in rows["valid_unseen"]} == {"FloorPlan10"}  # ALFRED's unseen scene
-    assert "FloorPlan10" not in {r["floor_plan"] for r in rows["train"]}
+    unseen = {r["floor_plan"] for r in rows["valid_unseen"]}
+    assert unseen <= set(split_floor_plans("valid_unseen"))  # ALFRED's unseen scenes
+    assert not unseen & {r["floor_plan"] for r in rows["train"]}
     scorer = RewardScorer(domain)
     for row in rows["train"] + rows["valid_unseen"]:
         assert set(row) >= {"id", "task_type", "floor_plan", "instruction", "env_objects", "gt_plan", "critical"}
@@ -121,7 +122,7 @@ def test_cli_errors_are_one_line_without_traceback(tmp_path, rows, capsys):
     from graphthink.cli import main
 
     data = tmp_path / "rows.jsonl"
-    write_jsonl(rows["train"][:3], data)
+    data.write_text("".join(json.dumps(r) + "\n" for r in rows["train"][:3]))
     bad = tmp_path / "bad.yaml"
     bad.write_text("grpo: {max_steps: 1}\nunknown_key: 3\n")
     base = ["train", "--dataset", str(data), "--output"]
