@@ -17,13 +17,13 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def _run(cmd: list[str], cwd: Path, env: dict[str, str], timeout: int = 300) -> subprocess.CompletedProcess:
+def _run(cmd: list[str], cwd: Path, env: dict[str, str], timeout: int = 600) -> subprocess.CompletedProcess:
     out = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
     assert out.returncode in (0, 1), f"{cmd[:3]} exited {out.returncode}:\n{out.stdout}\n{out.stderr}"
     return out
 
 
-@pytest.mark.slow  # ~3 min on a busy 2-core machine (the model load; ~1 min pip fetching hatchling to build)
+@pytest.mark.slow  # ~3 min, more on a busy machine (the model load; ~1 min pip fetching hatchling to build)
 def test_the_installed_wheel_compiles_a_shipped_domain_and_plans_with_it(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV", "PYTHONHOME")}
     env.update(HF_HUB_OFFLINE="1", TRANSFORMERS_OFFLINE="1", PIP_DISABLE_PIP_VERSION_CHECK="1")
