@@ -20,7 +20,7 @@ from pydantic import BaseModel, ConfigDict
 
 from graphthink.envs.virtualhome.abstract import abstract_program
 from graphthink.envs.virtualhome.goals import Goal
-from graphthink.envs.virtualhome.resources import load_graphs, load_program, task_goals
+from graphthink.envs.virtualhome.resources import identifier, load_graphs, load_program, task_goals
 from graphthink.plan import Step
 
 TEST_FRACTION = 0.3
@@ -38,7 +38,7 @@ class VHTask(BaseModel):
     gt_plan: tuple[str, ...]  # the program abstracted into virtualhome.gt subtasks
     dropped: tuple[str, ...]  # script actions the abstraction has no subtask for
     goal: dict  # EAI vh_goal: {"goal": [...], "actions": [...]}
-    objects: dict[str, tuple[int, ...]]  # classes the task is about -> their instance ids (program order)
+    objects: dict[str, tuple[int, ...]]  # classes the GT program touches -> their instance ids (program order)
 
     def goal_spec(self) -> Goal:
         return Goal.from_vh_goal(self.goal)
@@ -47,7 +47,8 @@ class VHTask(BaseModel):
         return [Step.parse(s) for s in self.gt_plan]  # type: ignore[misc]
 
     def object_ids(self) -> list[int]:
-        """Instances the planner is told about: the program's objects and the goal's."""
+        """The program's instances and the goal's: GT knowledge (for goal literals and checks), never shown to
+        the planner (it sees `envs.virtualhome.scene.scene_objects`)."""
         goal = self.goal_spec()
         ids = [i for v in self.objects.values() for i in v]
         ids += [g.id for g in goal.nodes] + [i for e in goal.edges for i in (e.from_id, e.to_id)]
@@ -55,6 +56,15 @@ class VHTask(BaseModel):
 
     def init_graph(self) -> dict:
         return load_graphs(self.id)["init_graph"]
+
+
+def rooms_of(graph: dict) -> tuple[frozenset[str], str | None]:
+    """(the scene's rooms, the room the agent starts in) as plan-level names."""
+    rooms = {n["id"]: identifier(n["class_name"]) for n in graph["nodes"] if n["category"] == "Rooms"}
+    char = next(n["id"] for n in graph["nodes"] if n["class_name"] == "character")
+    start = next((rooms[e["to_id"]] for e in graph["edges"] if e["from_id"] == char
+                  and e["relation_type"] == "INSIDE" and e["to_id"] in rooms), None)
+    return frozenset(rooms.values()), start
 
 
 def _instruction(name: str, description: str) -> str:
@@ -68,7 +78,7 @@ def _all_tasks() -> tuple[VHTask, ...]:
     for family, programs in task_goals().items():
         for pid, ann in programs.items():
             name, description, script = load_program(pid)
-            ab = abstract_program(script)
+            ab = abstract_program(script, *rooms_of(load_graphs(pid)["init_graph"]))
             out.append(VHTask(id=pid, family=family, instruction=_instruction(name, description), program=script,
                               gt_plan=tuple(s.text() for s in ab.steps), dropped=ab.dropped,
                               goal=ann["vh_goal"], objects=ab.objects))

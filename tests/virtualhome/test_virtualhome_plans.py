@@ -24,7 +24,7 @@ def laundry():
 
 
 def test_translation_writes_virtualhome_syntax(vh, laundry):
-    g = Grounder(laundry.init_graph(), laundry.objects)
+    g = Grounder(laundry.init_graph())
     lines = [ln.text() for ln in expand(vh, Step("Put", ("clothes_jacket", "washing_machine")), 0, g)]
     assert lines == ["[WALK] <washing_machine> (1001)", "[PUTBACK] <clothes_jacket> (1003) <washing_machine> (1001)"]
 
@@ -49,10 +49,10 @@ def test_plan_runs_in_simulator_and_reaches_goal(vh, laundry):
     plan = [Step("Open", ("washing_machine",)), Step("PickUp", ("soap",)), Step("Put", ("soap", "washing_machine")),
             Step("PickUp", ("clothes_jacket",)), Step("Put", ("clothes_jacket", "washing_machine")),
             Step("Close", ("washing_machine",)), Step("SwitchOn", ("washing_machine",))]
-    run = run_plan(vh, plan, laundry.init_graph(), laundry.goal_spec(), laundry.objects)
+    run = run_plan(vh, plan, laundry.init_graph(), laundry.goal_spec())
     assert run.success and run.executable, run
     assert "[SWITCHON] <washing_machine> (1001)" in run.script
-    incomplete = run_plan(vh, plan[:-1], laundry.init_graph(), laundry.goal_spec(), laundry.objects)
+    incomplete = run_plan(vh, plan[:-1], laundry.init_graph(), laundry.goal_spec())
     assert not incomplete.success and incomplete.executable and "ON(washing_machine.1001)" in incomplete.unmet
     wrong = run_plan(vh, [Step("Put", ("soap", "washing_machine"))], laundry.init_graph(), laundry.goal_spec())
     assert wrong.error == "missing_step" and wrong.failed_step == 0

@@ -3,14 +3,15 @@
 This gives the task set high-level ground truth (for few-shot examples, GRPO data and the domain-specific
 planner): `[WALK] <sink> (1); [GRAB] <cup> (2); [PUTBACK] <cup> (2) <sink> (1)` becomes `PickUp(cup);
 Put(cup, sink)` (the subtasks' translations walk to their objects). WALK/RUN/FIND/TURNTO become Walk/TurnTo
-only where the next subtask does not already go there. Script actions without a subtask are dropped and
-reported.
+only where the next subtask does not already go there. A walk into another room than the agent is in (given
+the scene's `rooms` and `start_room`) is kept before a subtask: it says where that subtask's object is (the
+chair in the home office). Script actions without a subtask are dropped and reported.
 """
 
 from __future__ import annotations
 
 import re
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 
 from graphthink.envs.virtualhome.resources import identifier
@@ -25,7 +26,7 @@ SUBTASK_OF = {
     "SWITCHON": "SwitchOn", "SWITCHOFF": "SwitchOff", "PLUGIN": "PlugIn", "SIT": "Sit", "LIE": "Lie",
     "STANDUP": "StandUp", "SLEEP": "Sleep", "WATCH": "Watch", "LOOKAT": "LookAt", "READ": "Read",
     "TOUCH": "Touch", "TYPE": "Type", "DRINK": "Drink", "POUR": "Pour", "WASH": "Wash", "RINSE": "Rinse",
-    "SCRUB": "Scrub",
+    "SCRUB": "Scrub", "PUTON": "PutOn",
 }
 MOVES = {"WALK", "RUN", "FIND"}
 # subtasks whose translation starts by walking to (the last of) these argument positions
@@ -48,7 +49,7 @@ def parse_line(line: str) -> tuple[str, list[tuple[str, int]]]:
     return m.group(1).upper(), [(identifier(n), int(i)) for n, i in _PARAM.findall(m.group(2))]
 
 
-def abstract_program(lines: Sequence[str]) -> Abstraction:
+def abstract_program(lines: Sequence[str], rooms: Collection[str] = (), start_room: str | None = None) -> Abstraction:
     parsed = [parse_line(ln) for ln in lines]
     objects: dict[str, tuple[int, ...]] = {}
     for _, params in parsed:
@@ -68,8 +69,14 @@ def abstract_program(lines: Sequence[str]) -> Abstraction:
         else:
             dropped.append(action)
     steps: list[Step] = []
+    room = start_room
     for i, (name, args) in enumerate(core):
         nxt = next((c for c in core[i + 1:] if c[0] not in ("Walk", "TurnTo")), None)
+        if name == "Walk" and args and args[0] in rooms:
+            entered, room = args[0] != room, args[0]
+            if entered and nxt is not None:
+                steps.append(Step(name, args))
+                continue
         if name == "Walk":
             if nxt is not None and nxt[0] in WALKS_TO and nxt[1][WALKS_TO[nxt[0]]] == args[0]:
                 continue
@@ -80,4 +87,7 @@ def abstract_program(lines: Sequence[str]) -> Abstraction:
         if name == "TurnTo" and nxt is not None and nxt[0] in TURNS_TO and nxt[1][TURNS_TO[nxt[0]]] == args[0]:
             continue
         steps.append(Step(name, args))
+    # a kept room walk right before another walk says nothing more (and Walk -> Walk is no edge)
+    steps = [s for i, s in enumerate(steps) if not (s.action == "Walk" and s.args[0] in rooms
+                                                    and i + 1 < len(steps) and steps[i + 1].action == "Walk")]
     return Abstraction(tuple(steps), tuple(dropped), objects)

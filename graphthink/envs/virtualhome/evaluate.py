@@ -19,7 +19,7 @@ from compiler.ir import Domain
 from graphthink.datasets.virtualhome import VHTask
 from graphthink.envs.virtualhome.env import VirtualHomeEnv
 from graphthink.envs.virtualhome.runner import ERROR_CATEGORIES, run_plan
-from graphthink.envs.virtualhome.scene import scene_view
+from graphthink.envs.virtualhome.scene import scene_objects, scene_view
 from graphthink.plan import Step
 
 # task -> (steps, "" or "category: message" when no plan could be made, e.g. "parsing: ...", "unsupported: ...")
@@ -39,6 +39,7 @@ class Judgement:
     script: tuple[str, ...]
     seconds: float = 0.0
     additional_steps: int = 0  # lines whose effect already held (EAI: additional step; execution goes on)
+    class_success: bool = False  # the goal holds for some one-to-one choice of same-class instances
 
 
 def run_program(task: VHTask) -> Judgement:
@@ -56,9 +57,10 @@ def run_program(task: VHTask) -> Judgement:
         additional.append(res)
     unmet = tuple(task.goal_spec().unmet(env.graph(), env.executed()))
     shown = failure or (additional[0] if additional else None)
+    by_class = failure is None and not task.goal_spec().unmet(env.graph(), env.executed(), by_class=True)
     return Judgement(task.id, task.family, task.program, failure is None and not unmet, failure is None,
                      failure.category if failure else "", shown.message if shown else "", unmet, env.executed(),
-                     additional_steps=len(additional))
+                     additional_steps=len(additional), class_success=by_class)
 
 
 def judge(domain: Domain, task: VHTask, steps: Sequence[Step], parse_error: str = "",
@@ -67,9 +69,9 @@ def judge(domain: Domain, task: VHTask, steps: Sequence[Step], parse_error: str 
     if parse_error and not steps:
         category, _, message = parse_error.partition(": ")
         return Judgement(task.id, task.family, plan, False, False, category, message, (), (), seconds)
-    r = run_plan(domain, steps, task.init_graph(), task.goal_spec(), task.objects)
+    r = run_plan(domain, steps, task.init_graph(), task.goal_spec())
     return Judgement(task.id, task.family, plan, r.success, r.executable, r.error, r.message, r.unmet, r.script,
-                     seconds, r.additional_steps)
+                     seconds, r.additional_steps, r.class_success)
 
 
 def evaluate(domain: Domain, tasks: Sequence[VHTask], plan_fn: PlanFn, name: str = "plans",
@@ -91,17 +93,32 @@ def summarize(judgements: Sequence[Judgement]) -> dict:
     errors = Counter(j.error for j in judgements if j.error)
     errors["additional_step"] += sum(1 for j in judgements if j.additional_steps and not j.error)
     pct = (lambda k: round(100.0 * k / n, 1)) if n else (lambda k: 0.0)
+    seconds = sorted(j.seconds for j in judgements)
     return {"tasks": n, "success": pct(sum(j.success for j in judgements)),
+            "class_success": pct(sum(j.class_success for j in judgements)),
             "executable": pct(sum(j.executable for j in judgements)),
+            "latency_s": {"median": round(_quantile(seconds, 0.5), 3), "p90": round(_quantile(seconds, 0.9), 3)},
             "errors": {c: pct(errors.get(c, 0)) for c in (*ERROR_CATEGORIES, "unsupported", "other")},
             "by_family": {f: round(100.0 * sum(j.success for j in judgements if j.family == f)
                                    / sum(1 for j in judgements if j.family == f), 1)
                           for f in sorted({j.family for j in judgements})}}
 
 
-def planner_view(domain: Domain, task: VHTask):
-    """(env_objects, initial atoms) the planner gets for a task in `domain`'s names."""
-    view = scene_view(domain, task.init_graph(), task.object_ids(), task.goal_spec())
+def _quantile(values: Sequence[float], q: float) -> float:
+    """Linear-interpolation quantile of sorted `values` (0 for none)."""
+    if not values:
+        return 0.0
+    pos = q * (len(values) - 1)
+    lo = int(pos)
+    hi = min(lo + 1, len(values) - 1)
+    return values[lo] + (values[hi] - values[lo]) * (pos - lo)
+
+
+def planner_view(domain: Domain, task: VHTask) -> tuple[dict[str, list[str]], tuple[tuple[str, ...], ...]]:
+    """(env_objects, initial atoms) the planner gets for a task in `domain`'s names: what a user has before
+    planning — the scene (`scene.scene_objects`) and the instruction; no goal, no GT program, no GT objects."""
+    graph = task.init_graph()
+    view = scene_view(domain, graph, scene_objects(graph, task.instruction))
     return view.env_objects, view.initial
 
 
@@ -150,9 +167,13 @@ def write_report(out: Path, results: dict[str, list[Judgement]]) -> list[Path]:
 
 
 def markdown_table(summaries: dict[str, dict]) -> str:
+    """One row per variant: success (instance-level goal, as EAI; class-level), executability, error categories
+    (% of tasks), plan latency."""
     cats = [*ERROR_CATEGORIES, "unsupported", "other"]
-    head = "| variant | tasks | success % | executable % | " + " | ".join(cats) + " |\n"
-    head += "|" + "---|" * (4 + len(cats)) + "\n"
-    rows = "".join(f"| {k} | {s['tasks']} | {s['success']} | {s['executable']} | "
-                   + " | ".join(str(s["errors"][c]) for c in cats) + " |\n" for k, s in summaries.items())
+    head = ("| variant | tasks | success % | class-level success % | executable % | " + " | ".join(cats)
+            + " | plan s median | plan s p90 |\n")
+    head += "|" + "---|" * (7 + len(cats)) + "\n"
+    rows = "".join(f"| {k} | {s['tasks']} | {s['success']} | {s['class_success']} | {s['executable']} | "
+                   + " | ".join(str(s["errors"][c]) for c in cats)
+                   + f" | {s['latency_s']['median']} | {s['latency_s']['p90']} |\n" for k, s in summaries.items())
     return head + rows

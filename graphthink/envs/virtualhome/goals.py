@@ -1,4 +1,10 @@
-"""Goals of VirtualHome tasks: node states, edges and actions of the final graph (EAI's `vh_goal`)."""
+"""Goals of VirtualHome tasks: node states, edges and actions of the final graph (EAI's `vh_goal`).
+
+EAI's goals name instances (`HOLDS_RH(65, 1000)`: the phone with id 1000). A plan over classes, grounded from
+what the scene shows, cannot know which of three phones the annotator meant, so `unmet` has a class-level
+reading too (`by_class=True`): the goal holds if some one-to-one choice of instances of the goal's classes
+(the goal's own instances included) satisfies every condition.
+"""
 
 from __future__ import annotations
 
@@ -62,12 +68,15 @@ class Goal:
     def size(self) -> int:
         return len(self.nodes) + len(self.edges) + len(self.actions)
 
-    def unmet(self, graph: dict, executed: Sequence[str]) -> list[str]:
-        """The goal conditions `graph` (after `executed` script lines) does not satisfy, as text."""
+    def unmet(self, graph: dict, executed: Sequence[str], by_class: bool = False) -> list[str]:
+        """The goal conditions `graph` (after `executed` script lines) does not satisfy, as text; `by_class`:
+        under the one-to-one choice of same-class instances that leaves the fewest unmet (see the module doc)."""
         states = {n["id"]: set(n["states"]) for n in graph["nodes"]}
         edges = {(e["from_id"], e["relation_type"], e["to_id"]) for e in graph["edges"]}
-        out = [n.text() for n in self.nodes if n.state not in states.get(n.id, ())]
-        out += [e.text() for e in self.edges if (e.from_id, e.relation, e.to_id) not in edges]
+        pick = _best_assignment(self, graph, states, edges) if by_class else {}
+        out = [n.text() for n in self.nodes if n.state not in states.get(pick.get(n.id, n.id), ())]
+        out += [e.text() for e in self.edges
+                if (pick.get(e.from_id, e.from_id), e.relation, pick.get(e.to_id, e.to_id)) not in edges]
         verbs = [line.split("]")[0].lstrip("[").upper() for line in executed]
         i = 0
         for a in self.actions:  # in order, as EAI's check_order_with_or
@@ -79,3 +88,47 @@ class Goal:
             else:
                 i += 1
         return out
+
+
+MAX_SEARCH = 20_000  # assignments tried before the best so far is taken (large dishwasher goals)
+
+
+def _best_assignment(goal: Goal, graph: dict, states: dict[int, set[str]],
+                     edges: set[tuple[int, str, int]]) -> dict[int, int]:
+    """Goal instance -> scene instance of the same class, one-to-one, leaving the fewest conditions unmet
+    (branch and bound; each goal instance tries itself first)."""
+    cls = {n["id"]: n["class_name"] for n in graph["nodes"]}
+    ids = list(dict.fromkeys([n.id for n in goal.nodes] + [i for e in goal.edges for i in (e.from_id, e.to_id)]))
+    cands = {i: [i, *sorted(j for j, c in cls.items() if c == cls.get(i) and j != i)] if i in cls else [i]
+             for i in ids}
+    conds: list[tuple[tuple[int, ...], object]] = [((n.id,), n) for n in goal.nodes]
+    conds += [((e.from_id, e.to_id), e) for e in goal.edges]
+    due = {i: [c for ks, c in conds if i in ks and all(ids.index(k) <= ids.index(i) for k in ks)] for i in ids}
+
+    def fails(c: object, a: dict[int, int]) -> bool:
+        if isinstance(c, NodeGoal):
+            return c.state not in states.get(a[c.id], ())
+        assert isinstance(c, EdgeGoal)
+        return (a[c.from_id], c.relation, a[c.to_id]) not in edges
+
+    best: list = [len(conds) + 1, {}]
+    tried = 0
+
+    def search(k: int, a: dict[int, int], taken: set[int], bad: int) -> None:
+        nonlocal tried
+        if bad >= best[0] or tried > MAX_SEARCH:
+            return
+        if k == len(ids):
+            best[0], best[1] = bad, dict(a)
+            return
+        i = ids[k]
+        for j in cands[i]:
+            if j in taken:
+                continue
+            tried += 1
+            a[i] = j
+            search(k + 1, a, taken | {j}, bad + sum(fails(c, a) for c in due[i]))
+            del a[i]
+
+    search(0, {}, set(), 0)
+    return best[1]

@@ -3,9 +3,12 @@
 Plan steps name object types. For domains/virtualhome.gt they are VirtualHome classes written as identifiers
 (`washing_machine`, `band_aids` for `band-aids`); for the cross-domain layer (alfred_virtualhome.gt) ALFRED
 types (`CounterTop`) are first mapped through domains/data/virtualhome_names.json (`kitchen_counter`). An
-instance is chosen per class when the step is executed: one in the agent's hands (one not in its hands when the
-step grabs it), then the task's own objects (the ones its instruction is about, as EAI's prompts list them),
-then one in the agent's room, then the lowest id.
+instance is chosen per class when the step is executed, from what the scene and the plan show (never the GT
+program's ids): one in the agent's hands (one not in its hands when the step grabs it); for a grab, the
+instance the plan last put down (`PickUp(cup); Put(cup, sink); PickUp(cup)` takes the same cup again) unless
+the plan's next placement of that class puts it where that instance already lies (`Put(plate, dishwasher)`
+twice: two plates); then one the same subtask has not taken yet (`SwitchOn(light)` twice: two lights); then one
+in the agent's room; then the lowest id.
 """
 
 from __future__ import annotations
@@ -64,20 +67,26 @@ class GroundingError(ValueError):
 class Grounder:
     """Resolves plan-level names to instances of one scene graph."""
 
-    def __init__(self, graph: Mapping, preferred: Mapping[str, Sequence[int]] | None = None,
-                 char_id: int | None = None):
+    def __init__(self, graph: Mapping, char_id: int | None = None, plan: Sequence[Step] = ()):
         nodes = graph["nodes"]
         self._by_ident: dict[str, list[dict]] = {}
         for n in nodes:
             if n["class_name"] != "character":
                 self._by_ident.setdefault(identifier(n["class_name"]), []).append(n)
-        self._preferred = {identifier(k): tuple(v) for k, v in (preferred or {}).items()}
         char = char_id if char_id is not None else next(n["id"] for n in nodes if n["class_name"] == "character")
-        rooms = {n["id"] for n in nodes if n["category"] == "Rooms"}
+        self._rooms = {n["id"] for n in nodes if n["category"] == "Rooms"}
         self._room_of = {e["from_id"]: e["to_id"] for e in graph["edges"]
-                         if e["relation_type"] == "INSIDE" and e["to_id"] in rooms}
+                         if e["relation_type"] == "INSIDE" and e["to_id"] in self._rooms}
         self._char_room = self._room_of.get(char)
+        self.plan = tuple(plan)  # the whole plan being grounded (what a repeated grab means depends on it)
         self.used: dict[str, set[int]] = {}  # subtask -> instances it already took as its first argument
+        self.released: dict[str, tuple[int, str]] = {}  # plan name -> (instance last put down, where)
+
+    def moved(self, graph: Mapping) -> None:
+        """Follow the agent into the room it is in now (instances there are preferred)."""
+        char = next(n["id"] for n in graph["nodes"] if n["class_name"] == "character")
+        self._char_room = next((e["to_id"] for e in graph["edges"] if e["from_id"] == char
+                                and e["relation_type"] == "INSIDE" and e["to_id"] in self._rooms), self._char_room)
 
     def classes(self) -> tuple[str, ...]:
         return tuple(sorted(self._by_ident))
@@ -86,19 +95,17 @@ class Grounder:
         return (identifier(name), *(identifier(c) for c in name_map().get(name, ())))
 
     def resolve(self, name: str, held: frozenset[int] = frozenset(), grab: bool = False,
-                used: frozenset[int] = frozenset()) -> Obj:
-        """An instance of `name`: held ones first (not-held ones when it is to be grabbed), then ones not in `used`,
-        then the task's own objects in order, then one in the agent's room, then the lowest id."""
+                used: frozenset[int] = frozenset(), again: int | None = None) -> Obj:
+        """An instance of `name`: held ones first (not-held ones when it is to be grabbed), then `again`, then
+        ones not in `used`, then one in the agent's room, then the lowest id."""
         for ident in self.candidates(name):
             nodes = self._by_ident.get(ident)
             if not nodes:
                 continue
-            wanted = self._preferred.get(ident, ())
 
-            def rank(n: dict, wanted: tuple[int, ...] = wanted) -> tuple:
+            def rank(n: dict) -> tuple:
                 in_hand = n["id"] in held
-                task = wanted.index(n["id"]) if n["id"] in wanted else len(wanted)
-                return (in_hand if grab else not in_hand, n["id"] in used, task,
+                return (in_hand if grab else not in_hand, n["id"] != again, n["id"] in used,
                         self._room_of.get(n["id"]) != self._char_room, n["id"])
 
             pick = min(nodes, key=rank)
@@ -106,19 +113,51 @@ class Grounder:
         tried = ", ".join(dict.fromkeys(self.candidates(name)))
         raise GroundingError("hallucination", f"no '{name}' in this scene (looked for: {tried})")
 
+    def regrab(self, domain: Domain, name: str, index: int) -> int | None:
+        """The instance of `name` that step `index` grabs again: the one the plan last put down, unless the plan's
+        next placement of `name` goes where that one lies (a repeated delivery means another instance)."""
+        last = self.released.get(name)
+        if last is None:
+            return None
+        nxt = next((p for s in self.plan[index + 1:] if (p := placement(domain, s)) and p[0] == name), None)
+        return None if nxt is not None and nxt[1] == last[1] else last[0]
+
+
+PLACING = ("PUTBACK", "PUTIN")
+
+
+def _translated(domain: Domain, step: Step):
+    """(bound step, its translation, translation parameter -> plan name), or None if it does not bind."""
+    bound = bind(domain, step)
+    tr = domain.translations.get(TARGET, {}).get(step.action)
+    if bound.binding is None or tr is None:
+        return None
+    values = {prm: bound.binding.values[p.name] for prm, p in zip(tr.params, bound.binding.subtask.params,
+                                                                   strict=True)}
+    return bound.binding, tr, values
+
+
+def placement(domain: Domain, step: Step) -> tuple[str, str] | None:
+    """(object, receptacle) plan names that a step puts down (its translation's PUTBACK/PUTIN), if any."""
+    hit = _translated(domain, step)
+    if hit is None:
+        return None
+    _, tr, values = hit
+    put = next((s for s in tr.steps if s.action in PLACING and len(s.args) == 2), None)
+    return (put.args[0].ground(values), put.args[1].ground(values)) if put else None
+
 
 def expand(domain: Domain, step: Step, index: int, grounder: Grounder,
            held: frozenset[int] = frozenset()) -> list[Line]:
     """The script lines of one plan step (its `translate virtualhome` expansion), grounded in the current state."""
-    bound = bind(domain, step)
-    binding = bound.binding
-    if binding is None:
+    hit = _translated(domain, step)
+    if hit is None:
+        bound = bind(domain, step)
+        if bound.binding is not None:
+            raise GroundingError("hallucination", f"'{step.action}' has no translation to {TARGET}")
         category = "hallucination" if bound.status is BindStatus.UNKNOWN_SUBTASK else "argument_count"
         raise GroundingError(category, bound.message)
-    tr = domain.translations.get(TARGET, {}).get(step.action)
-    if tr is None:
-        raise GroundingError("hallucination", f"'{step.action}' has no translation to {TARGET}")
-    values = {prm: binding.values[p.name] for prm, p in zip(tr.params, binding.subtask.params, strict=True)}
+    binding, tr, values = hit
     grabbed = {s.args[0].ground(values) for s in tr.steps if s.action == "GRAB" and s.args}
     first = binding.values[binding.subtask.params[0].name] if binding.subtask.params else None
     used = grounder.used.setdefault(step.action, set())
@@ -129,12 +168,15 @@ def expand(domain: Domain, step: Step, index: int, grounder: Grounder,
         for term in s.args:
             name = term.ground(values)
             if name not in cache:
-                # a repeated step on the same class means another instance: SwitchOn(light) twice, two lights;
-                # PickUp(plate) twice, two plates
-                cache[name] = grounder.resolve(name, held, grab=name in grabbed,
+                # a repeated step on the same class means another instance (SwitchOn(light) twice: two lights),
+                # except a grab of what the plan put down (Grounder.regrab)
+                again = grounder.regrab(domain, name, index) if name in grabbed else None
+                cache[name] = grounder.resolve(name, held, grab=name in grabbed, again=again,
                                                used=frozenset(used) if name == first else frozenset())
             objs.append(cache[name])
         lines.append(Line(s.action, tuple(objs), index))
+        if s.action in PLACING and len(s.args) == 2:
+            grounder.released[s.args[0].ground(values)] = (objs[0].id, s.args[1].ground(values))
     if first is not None and first in cache:
         used.add(cache[first].id)
     return lines

@@ -34,6 +34,7 @@ class PlanRun:
     unmet: tuple[str, ...] = ()
     additional_steps: int = 0
     results: tuple[StepResult, ...] = field(default=(), repr=False)
+    class_success: bool = False  # the goal holds for some same-class instances (Goal.unmet by_class)
 
 
 def _held(env: VirtualHomeEnv) -> frozenset[int]:
@@ -57,16 +58,17 @@ def _navigate(env: VirtualHomeEnv, line: Line) -> Line | None:
     return line
 
 
-def run_plan(domain: Domain, steps: Sequence[Step], graph: Mapping, goal: Goal,
-             preferred: Mapping[str, Sequence[int]] | None = None) -> PlanRun:
-    """Ground each step in the current state, execute its lines, and check `goal` on the final graph."""
+def run_plan(domain: Domain, steps: Sequence[Step], graph: Mapping, goal: Goal) -> PlanRun:
+    """Ground each step in the current state (from the scene and the plan alone), execute its lines, and check
+    `goal` on the final graph."""
     env = VirtualHomeEnv(dict(graph))
-    grounder = Grounder(graph, preferred, env.char_id)
+    grounder = Grounder(graph, env.char_id, steps)
     if not steps:
         return PlanRun(False, False, "parsing", "the plan has no steps")
     additional = 0
     failure: tuple[str, str, int] | None = None
     for i, step in enumerate(steps):
+        grounder.moved(env.graph())
         try:
             lines = expand(domain, step, i, grounder, _held(env))
         except GroundingError as err:
@@ -90,4 +92,5 @@ def run_plan(domain: Domain, steps: Sequence[Step], graph: Mapping, goal: Goal,
     script = env.executed()
     if failure is not None:
         return PlanRun(False, False, failure[0], failure[1], failure[2], script, unmet, additional, tuple(env.history))
-    return PlanRun(not unmet, True, "", "", None, script, unmet, additional, tuple(env.history))
+    by_class = not unmet or not goal.unmet(env.graph(), script, by_class=True)
+    return PlanRun(not unmet, True, "", "", None, script, unmet, additional, tuple(env.history), by_class)

@@ -5,11 +5,16 @@ an ALFRED type stands for the VirtualHome classes the name map gives it (`Counte
 and classes with no ALFRED counterpart keep their VirtualHome name where the layer declares them (laundry).
 From the scene graph come `env_objects` (meta-class -> names present), the initial facts (`is_on`, `opened`,
 `plugged`, `on`, `inside`, `in` for the objects listed) and the goal as ground literals of the domain (a garment
-ON the character is `wearing(x)` where the domain declares it, as examples/new_skill does).
+ON the character is `wearing(x)`).
+
+The planner is shown `scene_objects(graph, instruction)`: every object of the scene but the character and the
+house's structure (walls, floors, ceiling, doors, windows: no program acts on them; shown where the instruction
+names them) — chosen from the scene and the instruction only, never from the goal or the GT program.
 """
 
 from __future__ import annotations
 
+import re
 from collections import Counter
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -32,6 +37,16 @@ ACTION_PREDICATES = {"LOOKAT": "looked", "WATCH": "looked", "READ": "looked", "T
                      "WASH": "washed", "RINSE": "washed", "SCRUB": "washed", "WIPE": "washed", "TYPE": "typed",
                      "GRAB": "grabbed", "DRINK": "drank", "POUR": "poured", "SLEEP": "slept",
                      "SWITCHOFF": "switched_off"}
+
+
+STRUCTURE = frozenset({"Walls", "Floor", "Floors", "Ceiling", "Doors", "Windows"})  # graph node categories
+
+
+def scene_objects(graph: Mapping, instruction: str) -> list[int]:
+    """The instances a planner is shown (see the module doc), in graph order."""
+    words = {w.removesuffix("s") for w in re.findall(r"[a-z]+", instruction.lower())}
+    return [n["id"] for n in graph["nodes"] if n["class_name"] != "character"
+            and (n["category"] not in STRUCTURE or set(identifier(n["class_name"]).split("_")) & words)]
 
 
 class Naming:
@@ -72,8 +87,8 @@ def _relation(domain: Domain, relation: str) -> str | None:
     return "in" if relation in ("ON", "INSIDE") and _has(domain, "in", 2) else None
 
 
-def scene_view(domain: Domain, graph: Mapping, object_ids: Iterable[int], goal: Goal) -> SceneView:
-    """The planner's view of `graph` restricted to the task's objects `object_ids`."""
+def scene_view(domain: Domain, graph: Mapping, object_ids: Iterable[int], goal: Goal | None = None) -> SceneView:
+    """`graph` restricted to `object_ids` in `domain`'s names, with `goal` as ground literals (none without)."""
     naming = Naming(domain)
     nodes = {n["id"]: n for n in graph["nodes"]}
     char = next(n["id"] for n in graph["nodes"] if n["class_name"] == "character")
@@ -95,7 +110,7 @@ def scene_view(domain: Domain, graph: Mapping, object_ids: Iterable[int], goal: 
         pred = _relation(domain, e["relation_type"])
         if a and b and pred:
             initial.append((pred, a, b))
-    atoms, missing = _goal_atoms(domain, goal, nodes, names, char)
+    atoms, missing = _goal_atoms(domain, goal or Goal(), nodes, names, char)
     return SceneView(env, tuple(dict.fromkeys(initial)), atoms, missing)
 
 
