@@ -1,4 +1,5 @@
-"""`graphthink dataset alfred|long|novel --out FILE`: generate a JSONL task set (schema: docs/datasets.md)."""
+"""`graphthink dataset alfred|long|novel|composed|virtualhome --out FILE`: generate a JSONL task set (schema:
+docs/datasets.md)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import sys
 from pathlib import Path
 from types import FrameType
 
-NAMES = ("alfred", "long", "novel", "composed")
+NAMES = ("alfred", "long", "novel", "composed", "virtualhome")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -16,10 +17,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description=__doc__)
     p.add_argument("kind", choices=NAMES, help="alfred: ALFRED's 7 task types; long: 17 composed types "
                    "(7-12 subtasks); novel: 10 types with alfred_novel.gt's new skills; composed: 2-3 of the 7 "
-                   "types joined in one train-scene task (training data)")
+                   "types joined in one train-scene task (training data); virtualhome: the VirtualHome train side "
+                   "(annotated programs, programs with goals derived in the simulator, augmented variants) or its "
+                   "test split as it is")
     p.add_argument("--out", required=True, help="output JSONL file (written atomically)")
-    p.add_argument("--split", default=None, choices=("train", "valid_seen", "valid_unseen"),
-                   help="ALFRED split (alfred only; default train): scenes as ALFRED splits them")
+    p.add_argument("--split", default=None, choices=("train", "valid_seen", "valid_unseen", "test"),
+                   help="alfred: ALFRED split (default train), scenes as ALFRED splits them; virtualhome: train "
+                   "(default) or test")
+    p.add_argument("--no-augment", action="store_true", help="virtualhome train: no augmented variants")
     p.add_argument("--n", type=int, default=None, help="number of tasks (default: 3500 / 820 / 821, long 1396, "
                    "novel 400)")
     p.add_argument("--seed", type=int, default=0, help="generation seed (same seed, same file)")
@@ -40,6 +45,11 @@ def run(args: argparse.Namespace) -> int:
     from graphthink.datasets.generators import DEFAULT_N, Stats, generate, spec_for
     from graphthink.datasets.rows import write_rows
 
+    if args.kind == "virtualhome":
+        return _virtualhome(args)
+    if args.split == "test":
+        print("graphthink dataset: error: --split test applies to 'virtualhome' only", file=sys.stderr)
+        return 2
     if args.split is not None and args.kind != "alfred":
         print(f"graphthink dataset: error: --split applies to 'alfred' only ('{args.kind}' has one fixed scene "
               "set); drop --split", file=sys.stderr)
@@ -72,4 +82,27 @@ def run(args: argparse.Namespace) -> int:
         return 130
     rejected = ", ".join(f"{k}: {v}" for k, v in sorted(stats.rejected.items())) or "none"
     print(f"wrote {count} tasks to {args.out} (candidates rejected: {rejected})")
+    return 0
+
+
+def _virtualhome(args: argparse.Namespace) -> int:
+    from graphthink.datasets.rows import write_rows
+    from graphthink.datasets.virtualhome_rows import rows
+    from graphthink.domain import load_domain
+
+    split = args.split or "train"
+    if split not in ("train", "test"):
+        print(f"graphthink dataset: error: --split {split}: virtualhome has train and test", file=sys.stderr)
+        return 2
+    if Path(args.out).is_dir():
+        print(f"graphthink dataset: error: --out {args.out}: is a directory; give a .jsonl file path", file=sys.stderr)
+        return 2
+    path = "domains/virtualhome.gt"
+    out = rows(load_domain(path), path, split, augment=not args.no_augment)
+    if args.n is not None:
+        from itertools import islice
+
+        out = islice(out, args.n)
+    count = write_rows(args.out, out)
+    print(f"wrote {count} VirtualHome {split} tasks to {args.out}")
     return 0
