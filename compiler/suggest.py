@@ -344,10 +344,30 @@ def repair(domain: Domain, skill: Skill, raw: str) -> Proposal:
     return Proposal(out["pre"], post, raw, tuple(notes))
 
 
+def degenerate(proposal: Proposal) -> list[str]:
+    """What makes a proposal meaningless before it is compiled: a literal relating a term to itself
+    (`inside(o, o)`), an effect that is one of the preconditions."""
+    problems = []
+    for key, lits in (("pre", proposal.pre), ("post", proposal.post)):
+        for lit in lits:
+            m = _LIT.search(lit)
+            args = [a.strip() for a in (m.group(3) or "").split(",") if a.strip()] if m else []
+            twice = sorted({a for a in args if args.count(a) > 1})
+            if twice:
+                problems.append(f"degenerate proposal: {key} {lit!r} relates {twice[0]!r} to itself")
+    problems += [f"degenerate proposal: post {lit!r} is also a precondition (it would change nothing)"
+                 for lit in proposal.post if lit in proposal.pre]
+    return problems
+
+
 def check(path: Path, skill: Skill, proposal: Proposal):
-    """Compile the domain with the candidate appended; (domain or None, problems as text)."""
+    """Compile the domain with the candidate appended; (domain or None, problems as text). A degenerate
+    proposal (`degenerate`) is rejected without compiling."""
     if not proposal.post:
         return None, ["the proposal has no effects, so the skill would change nothing"]
+    bad = degenerate(proposal)
+    if bad:
+        return None, bad
     with tempfile.TemporaryDirectory(prefix="gtc-suggest-") as tmp:
         cand = Path(tmp) / f"{path.stem}_{skill.name}.gt"
         header = f'domain {skill.name.lower()}_candidate "candidate {skill.name}"\nextends "{path.resolve()}"\n\n'

@@ -67,23 +67,26 @@ def run(domain: Domain, names: Sequence[str], out: str | Path, n: int | None, ba
         model: str | None = None, strategy: str | None = None, constrained: bool = False, verify: bool = True,
         progress: bool = True) -> dict[str, list]:
     """Evaluate each planner in `names` on the (subsampled) test split and write the report into `out`."""
+    from graphthink.models import BASE_ALIASES
+
     train, tasks = vh_tasks(n)
     results = {}
     backend = None
     # The shipped planner is trained on ALFRED only: VirtualHome keeps the base model and the task-graph prompt
-    # unless asked otherwise (cross-domain transfer is `--model planner`).
+    # unless asked otherwise (cross-domain transfer is `--model planner`); an adapter trained on VirtualHome
+    # rows (graphthink dataset virtualhome) takes the compact prompt it was trained on.
     model = model or "base"
-    strategy = strategy or "task_graph"
+    strategy = strategy or ("task_graph" if model in BASE_ALIASES else "compact")
     for name in names:
         if name == "oracle":
-            fn, label = oracle_plan_fn(domain), "oracle"
+            fn, label = oracle_plan_fn(domain), "oracle (GT-abstraction ceiling)"
         else:
             if backend is None:
                 from graphthink.planner import make_backend
 
                 backend = make_backend(backend_spec, model)
             fn = llm_plan_fn(domain, train, backend, strategy, constrained, verify)
-            label = f"llm-{strategy}" + ("-constrained" if constrained else "")
+            label = f"llm {Path(model).name} {strategy}" + (" constrained" if constrained else "")
         results[label] = evaluate(domain, tasks, fn, name=label, progress=progress)
     write_report(Path(out), results)
     return results

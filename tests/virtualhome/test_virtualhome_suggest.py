@@ -85,3 +85,15 @@ def test_gtc_suggest_with_the_bundled_model(capsys):
             tmp.unlink()
     else:
         assert "did not check; here is why" in err
+
+
+@pytest.mark.parametrize("pre, post, message", [
+    ((), ("inside(o, o)",), "post 'inside(o, o)' relates 'o' to itself"),
+    (("on(w, w)",), ("holding(o)",), "pre 'on(w, w)' relates 'w' to itself"),
+    (("holding(o)",), ("holding(o)", "on(o, w)"), "post 'holding(o)' is also a precondition"),
+])
+def test_degenerate_proposals_are_rejected_with_a_clear_message(vh, pre, post, message):
+    skill = parse_skill(vh, "Load(o: clothes, w: washer)", "WALK(w); PUTBACK(o, w)")
+    cand, problems = check(VH, skill, Proposal(pre, post, ""))
+    assert cand is None and len(problems) == 1 and message in problems[0]
+    assert problems[0].startswith("degenerate proposal: ") and "\n" not in problems[0]

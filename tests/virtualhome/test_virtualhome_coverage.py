@@ -1,0 +1,112 @@
+"""Issue 14: the abstraction covers every test program, the planner sees only what a user has, more train rows."""
+
+from __future__ import annotations
+
+import json
+from itertools import islice
+
+import pytest
+
+from graphthink.datasets.virtualhome import load_tasks, split
+from graphthink.envs.virtualhome.abstract import abstract_program
+from graphthink.envs.virtualhome.evaluate import judge
+from graphthink.envs.virtualhome.runner import run_plan
+from graphthink.plan import Step
+
+# Test tasks whose GT plan reaches the goal only at class level, and why (the table of docs/virtualhome.md).
+INSTANCE_EXCEPTIONS = {
+    "149_1": "the annotated goal holds phone 1000; the scene has other phones and the instruction does not say which",
+    "431_1": "the annotated goal holds phone 1000; the scene has other phones and the instruction does not say which",
+}
+
+
+@pytest.fixture(scope="module")
+def tasks():
+    return {t.id: t for t in load_tasks()}
+
+
+def test_puton_has_a_subtask(vh, tasks):
+    ab = abstract_program(["[WALK] <headset> (1000)", "[GRAB] <headset> (1000)", "[PUTON] <headset> (1000)"])
+    assert [s.text() for s in ab.steps] == ["PickUp(headset)", "PutOn(headset)"] and ab.dropped == ()
+    task = tasks["415_1"]  # Listen to music: the headset goes on (ON(headset, character))
+    j = judge(vh, task, task.plan_steps())
+    assert j.success and "[PUTON] <headset> (1000)" in j.script
+
+
+def test_a_repeated_pickup_takes_the_same_cup_and_a_repeated_delivery_another_plate(vh, tasks):
+    drink = tasks["26_1"]  # PickUp(cup); ...; Put(cup, sink); PickUp(cup); ...; Drink(cup)
+    j = judge(vh, drink, drink.plan_steps())
+    grabs = [line for line in j.script if line.startswith("[GRAB] <cup>")]
+    assert len(grabs) == 2 and len(set(grabs)) == 1 and j.success
+    dishes = tasks["383_1"]  # Put(plate, dishwasher) twice: two plates
+    j = judge(vh, dishes, dishes.plan_steps())
+    assert len({line for line in j.script if line.startswith("[GRAB] <plate>")}) == 2 and j.success
+
+
+def test_every_test_task_gt_plan_abstracts_and_executes(vh):
+    _, test = split(load_tasks())
+    assert len(test) == 105
+    failed = {}
+    for t in test:
+        j = judge(vh, t, t.plan_steps())
+        assert j.executable and j.class_success, (t.id, j.error, j.message, j.unmet)
+        if not j.success:
+            failed[t.id] = j.unmet
+    assert set(failed) == set(INSTANCE_EXCEPTIONS), failed
+
+
+def test_class_level_goal_allows_another_instance_of_the_same_class(vh, tasks):
+    task = tasks["149_1"]
+    run = run_plan(vh, task.plan_steps(), task.init_graph(), task.goal_spec())
+    assert not run.success and run.class_success and run.unmet == ("HOLDS_RH(65, 1000)",)
+
+
+def test_planner_input_holds_no_goal_gt_program_or_gt_objects(vh, tasks):
+    """The planner sees the task's name + description and the scene: changing every GT field (goal, program,
+    GT plan, the program's objects) changes nothing it is given, and grounding does not use them either."""
+    from graphthink.eval.virtualhome import llm_plan_fn
+    from graphthink.planner.backends import ScriptedBackend
+
+    task = tasks["27_2"]
+    blind = task.model_copy(update={"goal": {"goal": [], "actions": []}, "program": (), "gt_plan": (),
+                                    "dropped": (), "objects": {}})
+    seen = []
+    for t in (task, blind):
+        backend = ScriptedBackend(['<answer>{"high_level": ["PickUp(soap)"]}</answer>'])
+        steps, _ = llm_plan_fn(vh, [], backend, "compact", constrained=False, verify=False)(t)
+        seen.append((backend.prompts, [s.text() for s in steps]))
+    assert seen[0] == seen[1]
+    prompt = json.dumps(seen[0][0])
+    assert task.instruction.split(".")[0] in prompt
+    assert "1001" not in prompt and "1003" not in prompt  # no instance id of the program or the goal
+    assert not any(line in prompt for line in task.program) and "washing_machine" in prompt  # the scene's
+    plan = [Step("PickUp", ("clothes_jacket",)), Step("Put", ("clothes_jacket", "washing_machine"))]
+    assert judge(vh, task, plan) == judge(vh, task.model_copy(update={"objects": {}}), plan)
+
+
+def test_derived_goal_matches_the_annotation(tasks):
+    from graphthink.datasets.virtualhome_rows import derive_goal
+
+    task = tasks["27_2"]
+    derived = derive_goal(task.program, task.init_graph())
+    edges = {(g["from_id"], g["relation_type"], g["to_id"]) for g in derived["goal"] if "relation_type" in g}
+    assert {(1003, "ON", 1001), (1002, "ON", 1001)} <= edges
+    assert {"id": 1001, "class_name": "washing_machine", "state": "ON"} in derived["goal"]
+    assert derive_goal(["[GRAB] <soap> (1002)"], task.init_graph()) is None  # does not execute
+
+
+def test_virtualhome_rows_are_dataset_rows_and_train_rows(vh, tmp_path):
+    from graphthink.datasets.rows import read_rows, write_rows
+    from graphthink.datasets.virtualhome_rows import rows
+    from graphthink.training.data import load_rows
+
+    path = tmp_path / "vh.jsonl"
+    write_rows(path, islice(rows(vh, "domains/virtualhome.gt", "train"), 3))
+    read = read_rows(path)
+    assert len(read) == 3 and len(load_rows(path)) == 3
+    row = read[0]
+    assert row.gt_plan and row.goal and row.horizon == len(row.gt_plan) and set(row.critical) <= set(row.gt_plan)
+    assert all(Step.parse(s).action in vh.subtask_by_name for s in row.gt_plan)
+    assert {"room", "thing"} <= set(row.env_objects) and "wall" not in row.env_objects["thing"]
+    _, test = split(load_tasks())
+    assert not {r.id.split("-")[3] for r in read} & {t.id for t in test}
