@@ -21,6 +21,7 @@ ORDER = [
     ("grpo.md", "GRPO training on this CPU (issue 5): graphthink train"),
     ("replan.md", "Scene graph and event-driven replanning (issue 6): bench/replan.py"),
     ("virtualhome.md", "VirtualHome (issue 7)"),
+    ("virtualhome_trained.md", "VirtualHome: the planner's input from the scene, the 105 test tasks (issue 14)"),
     ("serve.md", "graphthink serve under load (issue 11): bench/serve.py"),
 ]
 
