@@ -21,16 +21,19 @@ from __future__ import annotations
 import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from itertools import chain
 
 from compiler.ir import Domain
 from graphthink.datasets.rows import Row
 from graphthink.datasets.virtualhome import VHTask, load_tasks, rooms_of, split
 from graphthink.envs.virtualhome.abstract import abstract_program, parse_line
 from graphthink.envs.virtualhome.env import VirtualHomeEnv
+from graphthink.envs.virtualhome.evaluate import planner_view
 from graphthink.envs.virtualhome.resources import SCENE, identifier, load_graphs, load_program, program_dir, task_goals
 from graphthink.envs.virtualhome.runner import run_plan
 from graphthink.envs.virtualhome.scene import scene_objects, scene_view
 from graphthink.plan import Step
+from graphthink.simulate import simulate
 
 STATES = frozenset({"ON", "OFF", "OPEN", "CLOSED", "PLUGGED_IN", "PLUGGED_OUT", "CLEAN", "SITTING", "LYING"})
 RELATIONS = frozenset({"ON", "INSIDE", "HOLDS_RH", "HOLDS_LH"})
@@ -85,11 +88,10 @@ def _task(pid: str, family: str, instruction: str, program: tuple[str, ...], goa
                   gt_plan=tuple(s.text() for s in ab.steps), dropped=ab.dropped, goal=goal, objects=ab.objects)
 
 
-def unannotated_tasks(exclude_scripts: set[tuple[str, ...]]) -> list[VHTask]:
+def unannotated_tasks(exclude_scripts: set[tuple[str, ...]]) -> Iterator[VHTask]:
     """The shipped programs without EAI goals, each with its derived goal (programs in `exclude_scripts`, or
     that do not execute, left out)."""
     annotated = {pid for progs in task_goals().values() for pid in progs}
-    out = []
     for path in sorted(program_dir("executable_programs").glob("file*.txt")):
         pid = path.stem.removeprefix("file")
         if pid in annotated:
@@ -100,8 +102,7 @@ def unannotated_tasks(exclude_scripts: set[tuple[str, ...]]) -> list[VHTask]:
         goal = derive_goal(script, load_graphs(pid)["init_graph"])
         if goal is not None:
             text = f"{name.strip()}. {description.strip()}" if description.strip() else f"{name.strip()}."
-            out.append(_task(pid, name.strip(), text, script, goal))
-    return out
+            yield _task(pid, name.strip(), text, script, goal)
 
 
 def _properties(graph: dict) -> dict[str, frozenset[str]]:
@@ -150,13 +151,14 @@ def independent(a: Step, b: Step) -> bool:
 
 
 def reorder(domain: Domain, task: VHTask) -> tuple[Step, ...] | None:
-    """The GT plan with its first pair of adjacent independent steps swapped, if the result still executes and
-    reaches the goal (class level) in the simulator."""
+    """The GT plan with its first pair of adjacent independent steps swapped, if the result is still a path of
+    the task graph and executes to the goal (class level) in the simulator."""
     steps = task.plan_steps()
+    env_objects, initial = planner_view(domain, task)
     for i in range(len(steps) - 1):
         if independent(steps[i], steps[i + 1]):
             swapped = (*steps[:i], steps[i + 1], steps[i], *steps[i + 2:])
-            if _reaches(domain, task, swapped):
+            if simulate(domain, env_objects, swapped, extra=initial).graph_ok and _reaches(domain, task, swapped):
                 return swapped
     return None
 
@@ -200,8 +202,8 @@ def train_sources(domain: Domain, augment: bool = True) -> Iterator[tuple[Source
     """(source, plan or None for the task's own GT plan) of every train-side task, each checked in the
     simulator."""
     train, test = split(load_tasks())
-    base = [Source("annotated", t) for t in train]
-    base += [Source("derived", t) for t in unannotated_tasks({t.program for t in test})]
+    base = chain((Source("annotated", t) for t in train),
+                 (Source("derived", t) for t in unannotated_tasks({t.program for t in test})))
     for src in base:
         if not _reaches(domain, src.task, src.task.plan_steps()):
             continue
