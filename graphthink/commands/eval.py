@@ -171,7 +171,8 @@ def _run_virtualhome(args: argparse.Namespace) -> int:
                           args.constrained, not args.no_verify, progress=not args.quiet)
     for label, js in res.items():
         s = summarize(js)
-        print(f"{label}: success {s['success']}%  executable {s['executable']}% on {s['tasks']} tasks; "
-              f"errors {s['errors']}")
+        print(f"{label}: success {s['success']}% (class level {s['class_success']}%)  executable "
+              f"{s['executable']}% on {s['tasks']} tasks; plan s median {s['latency_s']['median']} p90 "
+              f"{s['latency_s']['p90']}; errors {s['errors']}")
     print(f"report: {Path(args.report) / 'summary.md'}")
     return 0
