@@ -26,16 +26,18 @@ def cmd_tasks(args: argparse.Namespace) -> int:
     planner's load_examples and the trainers can read them."""
     from graphthink.datasets.virtualhome import load_tasks, split
     from graphthink.domain import load_domain
-    from graphthink.envs.virtualhome.scene import scene_view
+    from graphthink.envs.virtualhome.scene import scene_objects, scene_view
 
     domain = load_domain(args.domain)
     train, test = split(load_tasks(), args.test_fraction, args.seed)
     for name, part in (("train", train), ("test", test)):
         rows = []
         for t in part:
-            view = scene_view(domain, t.init_graph(), t.object_ids(), t.goal_spec())
+            graph = t.init_graph()
+            view = scene_view(domain, graph, scene_objects(graph, t.instruction))  # what the planner is shown
+            goal = scene_view(domain, graph, t.object_ids(), t.goal_spec()).goal
             rows.append({**json.loads(t.model_dump_json()), "domain": args.domain, "env_objects": view.env_objects,
-                         "initial": [list(a) for a in view.initial], "goal_atoms": [g.to_json() for g in view.goal]})
+                         "initial": [list(a) for a in view.initial], "goal_atoms": [g.to_json() for g in goal]})
         _write_jsonl(Path(args.out) / f"{name}.jsonl", rows)
         print(f"wrote {args.out}/{name}.jsonl ({len(part)} tasks)")
     return 0
