@@ -23,7 +23,6 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from itertools import chain
 
-from compiler.ir import Domain
 from graphthink.datasets.rows import Row
 from graphthink.datasets.virtualhome import VHTask, load_tasks, rooms_of, split
 from graphthink.envs.virtualhome.abstract import abstract_program, parse_line
@@ -34,6 +33,7 @@ from graphthink.envs.virtualhome.runner import run_plan
 from graphthink.envs.virtualhome.scene import scene_objects, scene_view
 from graphthink.plan import Step
 from graphthink.simulate import simulate
+from gtdomain.ir import Domain
 
 STATES = frozenset({"ON", "OFF", "OPEN", "CLOSED", "PLUGGED_IN", "PLUGGED_OUT", "CLEAN", "SITTING", "LYING"})
 RELATIONS = frozenset({"ON", "INSIDE", "HOLDS_RH", "HOLDS_LH"})
