@@ -79,7 +79,7 @@ def run(domain: Domain, names: Sequence[str], out: str | Path, n: int | None, ba
     strategy = strategy or ("task_graph" if model in BASE_ALIASES else "compact")
     for name in names:
         if name == "oracle":
-            fn, label = oracle_plan_fn(domain), "oracle (GT-abstraction ceiling)"
+            fn, label = oracle_plan_fn(domain), "oracle"  # the GT-abstraction ceiling
         else:
             if backend is None:
                 from graphthink.planner import make_backend
