@@ -7,6 +7,11 @@ table gives new tokens, forward passes, decode tokens/s, seconds per plan and th
 (constrained seconds minus unconstrained seconds, over the tokens, on tasks where both wrote the same plan).
 Batched: all tasks in one `plan_many` call per mode, seconds per plan.
 
+A second table holds the decoding engine side by side on the same tasks, in the planner's state-aware mode:
+transformers' own forward, the fused engine (graphthink.planner.fastlm) with bf16 weights, and the fused engine
+with int8 weight-only one-token steps, each at 1 and 2 torch threads; it says how many plans equal the
+transformers-forward plan.
+
     python bench/decode.py --dataset data/generated/long_horizon.jsonl --n 12 [--model planner] [--out FILE.json]
 """
 
@@ -72,6 +77,7 @@ def main(argv: list[str] | None = None) -> int:
         planner.plan_many(tasks, batch_size=args.batch)
         batched[mode] = (time.perf_counter() - t0) / len(tasks)
 
+    engines = _engine_table(backend, planners["state-aware + jump"], tasks)
     base = stats["unconstrained"]
     lines = [f"tasks: {len(rows)} long-horizon rows (GT plans of {min(len(r['gt_plan']) for r in rows)}-"
              f"{max(len(r['gt_plan']) for r in rows)} subtasks), model {args.model or 'planner'} ({strategy} "
@@ -96,11 +102,51 @@ def main(argv: list[str] | None = None) -> int:
         lines.append(f"| {mode} | {m['tokens']:.0f} | {m['forced']:.0f} | {m['passes']:.0f} | "
                      f"{m['tokens_per_s']:.1f} | {m['seconds_per_plan']:.2f} | {m['p90']:.2f} | "
                      f"{mask_ms:.1f} | {len(same)}/{len(ss)} | {batched[mode]:.2f} |")
+    lines += ["", "| engine (state-aware + jump) | threads | s/plan (median) | s/plan (p90) | ms/forward pass | "
+                  "same plan as transformers forward |", "|---|---|---|---|---|---|"]
+    for e in engines:
+        lines.append(f"| {e['engine']} | {e['threads']} | {e['seconds_per_plan']:.2f} | {e['p90']:.2f} | "
+                     f"{e['ms_per_pass']:.1f} | {e['same_plan']}/{len(tasks)} |")
     print("\n".join(lines))
     if args.out:
-        Path(args.out).write_text(json.dumps({"summary": summary, "rows": [r["id"] for r in rows], "plans": plans},
-                                             indent=1))
+        Path(args.out).write_text(json.dumps({"summary": summary, "engines": engines, "rows": [r["id"] for r in rows],
+                                              "plans": plans}, indent=1))
     return 0
+
+
+def _engine_table(backend, planner, tasks) -> list[dict]:
+    """The same planner and tasks through each decoding engine and thread count (one warm-up plan each)."""
+    import torch
+
+    from graphthink.planner.fastlm import FastLlama
+
+    engines = {"transformers forward": None}
+    if FastLlama.supports(backend.model):
+        engines["fused, bf16"] = FastLlama(backend.model, int8=False)
+        engines["fused, int8 one-token steps"] = FastLlama(backend.model, int8=True)
+    kept, out, reference = backend.engine, [], None
+    for threads in (1, 2):
+        torch.set_num_threads(threads)
+        for name, engine in engines.items():
+            backend.engine = engine
+            backend._prefix_ids, backend._prefix_cache = [], None  # caches differ in type between engines
+            planner.plan(*tasks[0])
+            secs, passes, plans = [], [], []
+            for task in tasks:
+                res = planner.plan(*task)
+                st = backend.last_stats[-1]
+                secs.append(st.seconds)
+                passes.append(1000 * (st.seconds - st.prefill_seconds) / max(st.forward_passes - 1, 1))
+                plans.append([s.text() for s in res.plan])
+            reference = reference or plans
+            secs.sort()
+            out.append({"engine": name, "threads": threads, "seconds_per_plan": statistics.median(secs),
+                        "p90": secs[int(0.9 * (len(secs) - 1))], "ms_per_pass": statistics.median(passes),
+                        "same_plan": sum(a == b for a, b in zip(plans, reference, strict=True))})
+    torch.set_num_threads(1)
+    backend.engine = kept
+    backend._prefix_ids, backend._prefix_cache = [], None
+    return out
 
 
 if __name__ == "__main__":

@@ -26,6 +26,8 @@ BASE_ALIASES = ("base", DEFAULT_MODEL)
 PLANNER_NAME = "graphthink-alfred-135m"
 PLANNER_DIR = Path(__file__).resolve().parent.parent / "models" / PLANNER_NAME
 REBUILD = "bash scripts/train_planner.sh"
+# a domain with an adapter of its own (trained on its rows); every other domain takes the ALFRED planner
+DOMAIN_PLANNERS = {"virtualhome": "graphthink-virtualhome-135m"}
 ADAPTER_FILES = ("adapter_config.json", "adapter_model.safetensors")
 
 
@@ -121,6 +123,14 @@ def model_label(model: str | None) -> str:
     if model is None or model == "planner":
         return PLANNER_NAME
     return DEFAULT_MODEL if model.lower() in BASE_ALIASES else model
+
+
+def planner_for(domain_name: str) -> str | None:
+    """What `--model` defaults to for a domain: its own shipped adapter where there is one (VirtualHome), else
+    None, the ALFRED planner (alfred, alfred_long, alfred_novel, alfred_virtualhome)."""
+    name = DOMAIN_PLANNERS.get(domain_name)
+    path = PLANNER_DIR.parent / name if name else None
+    return str(path) if path is not None and (path / "adapter_config.json").is_file() else None
 
 
 def default_strategy(model: str | None) -> str:

@@ -168,7 +168,8 @@ def _run_virtualhome(args: argparse.Namespace) -> int:
         return _fail(f"{domain_path}: the domain has no VirtualHome translation (use domains/virtualhome.gt or "
                      "domains/alfred_virtualhome.gt)")
     res = virtualhome.run(domain, names, args.report, args.n, args.backend, args.model, args.strategy,
-                          args.constrained, not args.no_verify, progress=not args.quiet)
+                          args.constrained, not args.no_verify, progress=not args.quiet,
+                          state_aware=args.state_aware)
     for label, js in res.items():
         s = summarize(js)
         print(f"{label}: success {s['success']}% (class level {s['class_success']}%)  executable "

@@ -55,10 +55,11 @@ def run(args: argparse.Namespace) -> int:
     domain = load_domain(args.domain)
     env = load_objects(domain, args.objects)
     examples = load_examples(args.examples) if args.examples else None
-    backend = make_backend(args.backend, args.model)
-    from graphthink.models import default_strategy
+    from graphthink.models import default_strategy, planner_for
 
-    strategy = args.strategy or default_strategy(args.model)
+    model = args.model or (planner_for(domain.name) if args.backend in (None, "transformers") else None)
+    backend = make_backend(args.backend, model)
+    strategy = args.strategy or default_strategy(model)
     planner = Planner(domain, backend, strategy=strategy, constrained=args.constrained, state_aware=args.state_aware,
                       verify=not args.no_verify, max_iterations=args.max_iterations,
                       max_new_tokens=args.max_new_tokens, examples=examples, retriever=args.retriever)

@@ -40,7 +40,7 @@ def oracle_plan_fn(domain: Domain) -> PlanFn:
 
 
 def llm_plan_fn(domain: Domain, train: Sequence[VHTask], backend, strategy: str, constrained: bool,
-                verify: bool, k: int = 2, **planner_opts: Any) -> PlanFn:
+                verify: bool, k: int = 2, state_aware: bool = False, **planner_opts: Any) -> PlanFn:
     """The LLM planner as a PlanFn (rag/few_shot examples from the train split, in `domain`'s names;
     `planner_opts` such as max_iterations, max_new_tokens go to graphthink.planner.Planner)."""
     from graphthink.planner import Planner
@@ -50,7 +50,7 @@ def llm_plan_fn(domain: Domain, train: Sequence[VHTask], backend, strategy: str,
     if strategy in ("rag", "few_shot"):
         examples = [Example(t.instruction, t.gt_plan, planner_view(domain, t)[0]) for t in train]
     planner = Planner(domain, backend, strategy=strategy, constrained=constrained, verify=verify,
-                      examples=examples, k=k, **planner_opts)
+                      examples=examples, k=k, state_aware=state_aware, **planner_opts)
 
     def plan_fn(task: VHTask):
         env, initial = planner_view(domain, task)
@@ -65,17 +65,17 @@ def llm_plan_fn(domain: Domain, train: Sequence[VHTask], backend, strategy: str,
 
 def run(domain: Domain, names: Sequence[str], out: str | Path, n: int | None, backend_spec: str | None = None,
         model: str | None = None, strategy: str | None = None, constrained: bool = False, verify: bool = True,
-        progress: bool = True) -> dict[str, list]:
+        progress: bool = True, state_aware: bool = False) -> dict[str, list]:
     """Evaluate each planner in `names` on the (subsampled) test split and write the report into `out`."""
-    from graphthink.models import BASE_ALIASES
+    from graphthink.models import BASE_ALIASES, planner_for
 
     train, tasks = vh_tasks(n)
     results = {}
     backend = None
-    # The shipped planner is trained on ALFRED only: VirtualHome keeps the base model and the task-graph prompt
-    # unless asked otherwise (cross-domain transfer is `--model planner`); an adapter trained on VirtualHome
-    # rows (graphthink dataset virtualhome) takes the compact prompt it was trained on.
-    model = model or "base"
+    # The default is the domain's own shipped adapter (models/graphthink-virtualhome-135m for virtualhome.gt,
+    # compact prompt); without one, the base model and the task-graph prompt (the ALFRED planner on
+    # alfred_virtualhome.gt, cross-domain transfer, is `--model planner`).
+    model = model or planner_for(domain.name) or "base"
     strategy = strategy or ("task_graph" if model in BASE_ALIASES else "compact")
     for name in names:
         if name == "oracle":
@@ -85,8 +85,9 @@ def run(domain: Domain, names: Sequence[str], out: str | Path, n: int | None, ba
                 from graphthink.planner import make_backend
 
                 backend = make_backend(backend_spec, model)
-            fn = llm_plan_fn(domain, train, backend, strategy, constrained, verify)
-            label = f"llm {Path(model).name} {strategy}" + (" constrained" if constrained else "")
+            fn = llm_plan_fn(domain, train, backend, strategy, constrained, verify, state_aware=state_aware)
+            label = f"llm {Path(model).name} {strategy}" + (" state-aware" if state_aware else
+                                                             " constrained" if constrained else "")
         results[label] = evaluate(domain, tasks, fn, name=label, progress=progress)
     write_report(Path(out), results)
     return results

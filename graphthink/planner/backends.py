@@ -165,10 +165,11 @@ class TransformersBackend:
 
     def __init__(self, model: str | None = None, threads: int | None = 1, jump_forward: bool = True,
                  seed: int = 0, grammar_cache: int = 64, contract_prefix: str | None = CONTRACT_PREFIX,
-                 dtype: str = "auto"):
+                 dtype: str = "auto", fast: bool = True, int8: bool = True):
         import torch
 
         from graphthink.models import bf16_supported, load_causal_lm
+        from graphthink.planner.fastlm import FastLlama
 
         if dtype not in ("auto", "float32", "bfloat16"):
             raise ValueError(f"dtype must be auto, float32 or bfloat16, not {dtype!r}")
@@ -177,6 +178,8 @@ class TransformersBackend:
         self.torch = torch
         self.model, self.tok = load_causal_lm(model, dtype=getattr(torch, dtype), threads=threads)
         self.model_name = model or "smollm2-135m-instruct"
+        # one-prompt decoding through the fused engine where the architecture allows (see fastlm)
+        self.engine = FastLlama(self.model, int8=int8) if fast and FastLlama.supports(self.model) else None
         self.jump_forward = jump_forward
         self.contract_prefix = contract_prefix
         self.generator = torch.Generator().manual_seed(seed)
@@ -217,11 +220,14 @@ class TransformersBackend:
         return hit
 
     def _forward(self, ids: list[int], cache):
+        if self.engine is not None:
+            return self.engine.forward(ids, cache)
         out = self.model(self.torch.tensor([ids]), cache=cache, use_cache=True, logits_to_keep=1)
         return out.logits[0, -1].float(), out.cache
 
-    def _prefill(self, ids: list[int]):
-        """Logits after the prompt, reusing the KV cache of the longest common prefix with the last prompt."""
+    def _prefill(self, ids: list[int], room: int):
+        """Logits after the prompt, reusing the KV cache of the longest common prefix with the last prompt;
+        the cache has room for `room` more tokens."""
         from transformers import DynamicCache
 
         n = 0
@@ -229,14 +235,19 @@ class TransformersBackend:
             if a != b:
                 break
             n += 1
-        if n and self._prefix_cache is not None:
+        if not n or self._prefix_cache is None:
+            n = 0
+            cache = self.engine.new_cache(len(ids) + room) if self.engine is not None else DynamicCache()
+        elif self.engine is not None:
+            cache = self._prefix_cache.copy(capacity=len(ids) + room)
+            cache.crop(n)
+        else:
             cache = copy.deepcopy(self._prefix_cache)
             if n < len(self._prefix_ids):
                 cache.crop(n - len(self._prefix_ids))
-        else:
-            cache, n = DynamicCache(), 0
         logits, cache = self._forward(ids[n:], cache)
-        self._prefix_ids, self._prefix_cache = list(ids), copy.deepcopy(cache)
+        saved = cache.copy() if self.engine is not None else copy.deepcopy(cache)
+        self._prefix_ids, self._prefix_cache = list(ids), saved
         return logits, cache, n
 
     # -- constraints
@@ -298,7 +309,7 @@ class TransformersBackend:
         out: list[int] = []
         forced = passes = 0
         with torch.no_grad():
-            logits, cache, cached = self._prefill(ids)
+            logits, cache, cached = self._prefill(ids, max_new_tokens)
             t_prefill = time.perf_counter() - t0
             passes += 1
             while len(out) < max_new_tokens:

@@ -19,6 +19,11 @@ from gtdomain.ir import Domain
 
 NextSteps = Callable[[tuple[str, ...]], frozenset[str]]
 PLAN_OPEN = '{"high_level": ['
+# A block of up to MAX_BLOCK steps may occur MAX_REPEATS times in a row, not more: the guard against the loops an
+# undertrained model falls into ("PickUp(cup)", "Put(cup, sink)", ... to the token limit). Of the GT plans of
+# 12,000 generated ALFRED rows and the 455 VirtualHome train rows, one (a light switched on four times) breaks it.
+MAX_REPEATS = 3
+MAX_BLOCK = 6
 
 
 @dataclass(frozen=True)
@@ -82,8 +87,22 @@ class StateAwareSteps:
                     binding = dict(zip((p.name for p in sub.params), values, strict=True))
                     if not unmet(state, sub.pre, binding):
                         out.update(_texts(name, sub.params, values))
-        self._next[prefix] = frozenset(out)
+        self._next[prefix] = frozenset(out - looping_steps(prefix))
         return self._next[prefix]
+
+
+def looping_steps(prefix: tuple[str, ...], repeats: int = MAX_REPEATS, longest: int = MAX_BLOCK) -> set[str]:
+    """The steps that would end `prefix` with a block of steps repeated more than `repeats` times in a row: for
+    each block length L, the step that continues an L-periodic tail of (repeats + 1) * L - 1 steps."""
+    out = set()
+    for size in range(1, longest + 1):
+        n = (repeats + 1) * size - 1
+        if len(prefix) < n:
+            break
+        tail = prefix[-n:]
+        if all(tail[i] == tail[i - size] for i in range(size, n)):
+            out.add(tail[n - size])
+    return out
 
 
 class StepFilter:

@@ -49,3 +49,16 @@ def test_filter_rejects_a_closing_quote_on_an_unfinished_step(alfred_domain):
     flt.accept(OPEN + "PickupObject(App")
     assert not flt.admits('"')
     assert flt.admits('le)"')
+
+
+def test_a_block_of_steps_repeats_at_most_three_times_in_a_row(alfred_domain):
+    from graphthink.planner.constraint import MAX_REPEATS, looping_steps
+
+    cycle = ("PickupObject(Apple)", "PutObject(Apple, CounterTop)")
+    steps = StateAwareSteps(alfred_domain, ENV)
+    assert "PickupObject(Apple)" in steps(cycle * 2)  # two apples placed one after another: allowed
+    third = cycle * MAX_REPEATS + cycle[:1]
+    assert "PutObject(Apple, CounterTop)" not in steps(third)  # the fourth copy of the block is refused
+    assert steps(third) - {"PutObject(Apple, CounterTop)"}  # other ways on stay open
+    assert looping_steps(("a",) * 3) == {"a"} and looping_steps(("a",) * 2) == set()
+    assert looping_steps(("x", "a", "b", "a", "b", "a")) == set()
