@@ -106,7 +106,7 @@ def train_sft(domain: Domain, rows: list[dict[str, Any]], config: TrainConfig, o
     from transformers import AutoModelForCausalLM, AutoTokenizer
     from trl import SFTConfig
 
-    from graphthink.models import bf16_supported, resolve_model_dir
+    from graphthink.models import DEFAULT_MODEL, bf16_supported, resolve_model_dir
 
     if config.torch_threads is not None:
         torch.set_num_threads(config.torch_threads)
@@ -135,7 +135,8 @@ def train_sft(domain: Domain, rows: list[dict[str, Any]], config: TrainConfig, o
                 **config.sft, "output_dir": str(out / "checkpoints"), "seed": config.seed}
     args = SFTConfig(**settings)
     facts = {**config.model_dump(), "stage": "sft", "domain": domain.name, "dataset": dataset_label,
-             "rows": len(records), "base_model": str(model_dir), "prompt": strategy, "sft": settings}
+             "rows": len(records), "base_model": config.model or f"{DEFAULT_MODEL} (bundled)", "prompt": strategy,
+             "sft": settings}
     (out / "train_config.json").write_text(json.dumps(facts, indent=2, default=str), encoding="utf-8")
     metrics_path = out / "metrics.jsonl"
     trainer = _trainer_class()(model=model, args=args, train_dataset=Dataset.from_list(records),
