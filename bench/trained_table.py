@@ -10,12 +10,10 @@ import json
 import sys
 from pathlib import Path
 
-COLUMNS = ("n", "accuracy", "sr", "gc", "gpr", "gt_match", "seconds")
-
 
 def _row(label: str, s: dict) -> str:
     pct = [f"{100 * s[k]:.2f}" for k in ("accuracy", "sr", "gc", "gpr", "gt_match")]
-    return f"| {label} | {s['n']} | " + " | ".join(pct) + f" | {s['seconds']:.2f} |"
+    return f"| {label} | {s['tasks']} | " + " | ".join(pct) + f" | {s['seconds']:.2f} |"
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -11,7 +11,8 @@ from pathlib import Path
 
 from graphthink.datasets.virtualhome import load_tasks
 from graphthink.domain import load_domain
-from graphthink.envs.virtualhome.evaluate import judge, planner_view
+from graphthink.envs.virtualhome.evaluate import planner_view
+from graphthink.eval.judge import judge
 from graphthink.plan import Step
 from graphthink.planner import Planner, make_backend
 

@@ -159,8 +159,8 @@ def _run_virtualhome(args: argparse.Namespace) -> int:
         return _fail(err)
 
     from graphthink.domain import load_domain
-    from graphthink.envs.virtualhome.evaluate import summarize
     from graphthink.eval import virtualhome
+    from graphthink.eval.report import virtualhome_summary
 
     domain_path = args.domain or DEFAULT_DOMAIN
     domain = load_domain(domain_path)
@@ -170,7 +170,7 @@ def _run_virtualhome(args: argparse.Namespace) -> int:
     res = virtualhome.run(domain, names, args.report, args.n, args.backend, args.model, args.strategy,
                           args.constrained, not args.no_verify, progress=not args.quiet)
     for label, js in res.items():
-        s = summarize(js)
+        s = virtualhome_summary(js)
         print(f"{label}: success {s['success']}% (class level {s['class_success']}%)  executable "
               f"{s['executable']}% on {s['tasks']} tasks; plan s median {s['latency_s']['median']} p90 "
               f"{s['latency_s']['p90']}; errors {s['errors']}")

@@ -1,4 +1,6 @@
-"""The evaluation report: results.json, report.md and the horizon figure (paper Fig. "varying horizons")."""
+"""The evaluation reports, both from the one judge's summary (graphthink.eval.judge.summarize): ALFRED's
+results.json, report.md and the horizon figure (paper Fig. "varying horizons"); VirtualHome's results.json,
+summary.md and errors.png (EAI's figures in %)."""
 
 from __future__ import annotations
 
@@ -33,7 +35,7 @@ def _table(rows: Sequence[tuple[str, Mapping[str, float]]], first: str) -> list[
     head = f"| {first} | n | " + " | ".join(label for _, label in COLUMNS) + " | s/plan |"
     lines = [head, "|" + "---|" * (len(COLUMNS) + 3)]
     for key, s in rows:
-        lines.append(f"| {key} | {int(s['n'])} | " + " | ".join(_pct(s[k]) for k, _ in COLUMNS)
+        lines.append(f"| {key} | {int(s['tasks'])} | " + " | ".join(_pct(s[k]) for k, _ in COLUMNS)
                      + f" | {s['seconds']:.4f} |")
     return lines
 
@@ -127,3 +129,80 @@ def write_report(out_dir: str | Path, res: Mapping) -> Path:
 
     publish_dir(out, fill, is_report_dir, what="an eval report")
     return out
+
+
+def vh_error_categories() -> tuple[str, ...]:
+    from graphthink.envs.virtualhome.runner import ERROR_CATEGORIES
+
+    return (*ERROR_CATEGORIES, "unsupported", "other")
+
+
+def virtualhome_summary(items: Sequence[Judgement]) -> dict:
+    """The VirtualHome report's figures from the one summary, in % of tasks: success (instance-level goal, as
+    EAI), class-level success, executability, error categories, per family; plan latency in seconds."""
+    s = summarize(items)
+
+    def pct(rate: float) -> float:
+        return round(100.0 * rate, 1)
+
+    return {"tasks": s["tasks"], "success": pct(s["accuracy"]), "class_success": pct(s["class_success"]),
+            "executable": pct(s["executable"]),
+            "latency_s": {k: round(v, 3) for k, v in s["latency_s"].items()},
+            "errors": {c: pct(s["errors"].get(c, 0.0)) for c in vh_error_categories()},
+            "by_family": {str(f): pct(summarize(js)["accuracy"])
+                          for f, js in sorted(group(items, lambda j: j.task_type).items())}}
+
+
+def virtualhome_table(summaries: Mapping[str, Mapping]) -> str:
+    """One row per variant of `virtualhome_summary`s: success, class-level success, executability, error
+    categories (% of tasks), plan latency."""
+    cats = vh_error_categories()
+    head = ("| variant | tasks | success % | class-level success % | executable % | " + " | ".join(cats)
+            + " | plan s median | plan s p90 |\n")
+    head += "|" + "---|" * (7 + len(cats)) + "\n"
+    rows = "".join(f"| {k} | {s['tasks']} | {s['success']} | {s['class_success']} | {s['executable']} | "
+                   + " | ".join(str(s["errors"][c]) for c in cats)
+                   + f" | {s['latency_s']['median']} | {s['latency_s']['p90']} |\n" for k, s in summaries.items())
+    return head + rows
+
+
+VH_REPORT_FILES = frozenset({"results.json", "summary.md", "errors.png"})
+
+
+def is_vh_report(path: Path) -> bool:
+    names = {p.name for p in Path(path).iterdir()}
+    return "results.json" in names and names <= VH_REPORT_FILES
+
+
+def write_virtualhome_report(out: Path, results: Mapping[str, Sequence[Judgement]]) -> list[Path]:
+    """results.json (per variant: summary + judgements), summary.md and errors.png, as one directory moved
+    into place; an existing `out` is replaced only if it is an earlier such report (compiler.atomic)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    summaries = {k: virtualhome_summary(v) for k, v in results.items()}
+    payload = {k: {"summary": summaries[k], "judgements": [j.to_json() for j in v]} for k, v in results.items()}
+
+    def fill(tmp: Path) -> None:
+        (tmp / "results.json").write_text(json.dumps(payload, indent=1), encoding="utf-8")
+        (tmp / "summary.md").write_text(virtualhome_table(summaries), encoding="utf-8")
+        cats = vh_error_categories()
+        fig, ax = plt.subplots(figsize=(9, 3.5))
+        width = 0.8 / max(1, len(summaries))
+        for i, (name, s) in enumerate(summaries.items()):
+            ax.bar([x + i * width for x in range(len(cats) + 2)], [s["success"], s["executable"]]
+                   + [s["errors"][c] for c in cats], width, label=name)
+        ax.set_xticks([x + width * (len(summaries) - 1) / 2 for x in range(len(cats) + 2)])
+        ax.set_xticklabels(["success", "executable", *cats], rotation=30, ha="right", fontsize=8)
+        ax.set_ylabel("% of tasks")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        try:
+            fig.savefig(tmp / "errors.png", format="png", dpi=120)
+        finally:
+            plt.close(fig)
+
+    publish_dir(Path(out), fill, is_vh_report, what="a VirtualHome report")
+    return [Path(out) / n for n in ("results.json", "summary.md", "errors.png")]

@@ -1,19 +1,43 @@
 """`graphthink eval --env virtualhome`: plans for the VirtualHome test split (the oracle's GT plans or the LLM
-planner's), executed in the evolving-graph simulator by graphthink.envs.virtualhome.evaluate."""
+planner's), judged by the one judge (graphthink.eval.judge; execution in the evolving-graph simulator)."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import time
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from tqdm import tqdm
+
 from graphthink.datasets.virtualhome import VHTask
-from graphthink.envs.virtualhome.evaluate import PlanFn, evaluate, planner_view, write_report
+from graphthink.envs.virtualhome.evaluate import planner_view
 from graphthink.envs.virtualhome.transfer import to_cross_domain
+from graphthink.eval.judge import Judgement, judge
+from graphthink.eval.report import write_virtualhome_report
+from graphthink.plan import Step
 from gtdomain.ir import Domain
+
+# task -> (steps, "" or "category: message" when no plan could be made, e.g. "parsing: ...", "unsupported: ...")
+PlanFn = Callable[[VHTask], tuple[list[Step], str]]
 
 VH_PLANNERS = ("oracle", "llm")
 DEFAULT_DOMAIN = "domains/virtualhome.gt"
+
+
+def evaluate(domain: Domain, tasks: Sequence[VHTask], plan_fn: PlanFn, name: str = "plans",
+             progress: bool = True) -> list[Judgement]:
+    """Plan every task with `plan_fn` and judge the plan (its planning time is the judgement's seconds)."""
+    out = []
+    for task in tqdm(tasks, desc=f"virtualhome {name}", unit="task", disable=not progress):
+        t0 = time.perf_counter()
+        steps, err = plan_fn(task)
+        out.append(judge(domain, task, steps, time.perf_counter() - t0, error=err))
+    return out
+
+
+def gt_plans(task: VHTask) -> tuple[list[Step], str]:
+    return task.plan_steps(), ""
 
 
 def vh_tasks(n: int | None = None, seed: int = 0, test_fraction: float = 0.3) -> tuple[list[VHTask],
@@ -88,5 +112,5 @@ def run(domain: Domain, names: Sequence[str], out: str | Path, n: int | None, ba
             fn = llm_plan_fn(domain, train, backend, strategy, constrained, verify)
             label = f"llm {Path(model).name} {strategy}" + (" constrained" if constrained else "")
         results[label] = evaluate(domain, tasks, fn, name=label, progress=progress)
-    write_report(Path(out), results)
+    write_virtualhome_report(Path(out), results)
     return results

@@ -67,3 +67,45 @@ def test_a_format_error_fails_graph_verification(domain):
     assert judge(domain, row, steps).success
     bad = judge(domain, row, steps, parse_ok=False)
     assert not bad.graph_ok and not bad.success and bad.judged_by is JudgedBy.GRAPH
+
+
+LAUNDRY = [Step("Open", ("washing_machine",)), Step("PickUp", ("soap",)), Step("Put", ("soap", "washing_machine")),
+           Step("PickUp", ("clothes_jacket",)), Step("Put", ("clothes_jacket", "washing_machine")),
+           Step("Close", ("washing_machine",)), Step("SwitchOn", ("washing_machine",))]
+
+
+def test_both_environments_are_judged_and_summarized_by_the_one_judge(domain):
+    """A VirtualHome plan that washes the clothes, one that puts soap it does not hold, a plan the planner could
+    not make, and ALFRED's GT plan: one `judge`, one `summarize`, and every entry point calls them."""
+    from dataclasses import replace
+
+    from graphthink.datasets.virtualhome import load_tasks
+    from graphthink.eval import runner, virtualhome
+    from graphthink.eval.judge import summarize
+    from graphthink.eval.report import virtualhome_summary
+
+    vh = load_domain(REPO_ROOT / "domains" / "virtualhome.gt")
+    task = next(t for t in load_tasks(["Wash clothes"]) if t.id == "27_2")
+    good = judge(vh, task, LAUNDRY)
+    bad = judge(vh, task, [Step("Put", ("soap", "washing_machine"))])
+    none = judge(vh, task, [], error="unsupported: no subtask of the domain can take the task's objects")
+    alfred = judge(domain, Row.model_validate(VALID_UNSEEN_0), [Step.parse(s) for s in VALID_UNSEEN_0["gt_plan"]])
+    assert good.success and good.executable and good.judged_by is JudgedBy.EXECUTION and good.gc == 1.0
+    assert good.executed_in is ExecutedIn.SIMULATOR and "[SWITCHON] <washing_machine> (1001)" in good.script
+    assert not bad.success and not bad.executable and bad.error == "missing_step" and bad.gc < 1.0
+    assert not none.success and none.error == "unsupported" and none.executed_in is ExecutedIn.NOTHING
+    assert none.judged_by is JudgedBy.GRAPH
+    assert alfred.success and alfred.judged_by is JudgedBy.GT and alfred.executed_in is ExecutedIn.WORLD
+    assert good.msr is None and alfred.msr == 0.0  # fidelity rates: ALFRED's; VirtualHome reports categories
+
+    s = summarize([good, bad, none, alfred])
+    assert s["tasks"] == 4 and s["accuracy"] == 0.5 and s["executable"] == 0.5 and s["msr"] == 0.0
+    assert s["errors"] == {"missing_step": 0.25, "unsupported": 0.25}
+    row = virtualhome_summary([good, bad, none])
+    assert (row["tasks"], row["success"], row["executable"]) == (3, 33.3, 33.3)
+    assert row["errors"]["missing_step"] == row["errors"]["unsupported"] == 33.3 and row["errors"]["parsing"] == 0.0
+    assert row["by_family"] == {"Wash clothes": 33.3}
+
+    assert runner.judge is virtualhome.judge is planner_evaluate.judge is judge
+    harness = virtualhome.evaluate(vh, [task], lambda t: (LAUNDRY, ""), progress=False)[0]
+    assert replace(harness, seconds=0.0) == good

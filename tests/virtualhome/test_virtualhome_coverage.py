@@ -9,8 +9,8 @@ import pytest
 
 from graphthink.datasets.virtualhome import load_tasks, split
 from graphthink.envs.virtualhome.abstract import abstract_program
-from graphthink.envs.virtualhome.evaluate import judge
 from graphthink.envs.virtualhome.runner import run_plan
+from graphthink.eval.judge import judge
 from graphthink.plan import Step
 
 # Test tasks whose GT plan reaches the goal only at class level, and why (the table of docs/virtualhome.md).

@@ -8,11 +8,12 @@ import pytest
 
 from graphthink.datasets.virtualhome import load_tasks, split, subsample
 from graphthink.envs.virtualhome.abstract import abstract_program
-from graphthink.envs.virtualhome.evaluate import judge, run_program, summarize
+from graphthink.envs.virtualhome.evaluate import run_program
 from graphthink.envs.virtualhome.grounding import Grounder, GroundingError, expand
 from graphthink.envs.virtualhome.resources import load_graphs
 from graphthink.envs.virtualhome.runner import run_plan
 from graphthink.envs.virtualhome.scene import scene_view
+from graphthink.eval.judge import judge, summarize
 from graphthink.plan import Step
 
 ROOT = Path(__file__).resolve().parents[2]

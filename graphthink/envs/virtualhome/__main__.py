@@ -48,8 +48,10 @@ def cmd_gt(args: argparse.Namespace) -> int:
 
     from graphthink.datasets.virtualhome import load_tasks, split
     from graphthink.domain import load_domain
-    from graphthink.envs.virtualhome.evaluate import evaluate, gt_plans, run_program, summarize, write_report
+    from graphthink.envs.virtualhome.evaluate import run_program
     from graphthink.envs.virtualhome.transfer import to_cross_domain
+    from graphthink.eval.report import virtualhome_summary, write_virtualhome_report
+    from graphthink.eval.virtualhome import evaluate, gt_plans
 
     tasks = load_tasks()
     if args.split != "all":
@@ -67,13 +69,13 @@ def cmd_gt(args: argparse.Namespace) -> int:
                "gt_plan": evaluate(load_domain(args.domain), tasks, gt_plans, name="GT plans"),
                "gt_plan_cross_domain": evaluate(cross, tasks, transferred, name="GT plans, cross-domain")}
     t2 = time.perf_counter()
-    write_report(Path(args.out), results)
+    write_virtualhome_report(Path(args.out), results)
     for name, js in results.items():
-        s = summarize(js)
+        s = virtualhome_summary(js)
         print(f"{name}: {s['success']}% of {s['tasks']} satisfy their goals, {s['executable']}% executable")
         for j in js:
             if not j.success and name != "gt_plan_cross_domain":
-                print(f"  {j.task} ({j.family}): {j.error or 'goal not reached'}: {j.message[:160]} "
+                print(f"  {j.id} ({j.task_type}): {j.error or 'goal not reached'}: {j.message[:160]} "
                       f"unmet={list(j.unmet)}")
     print(f"seconds: programs {t1 - t0:.1f}, plans {t2 - t1:.1f}; report in {args.out}/")
     return 0
@@ -82,8 +84,8 @@ def cmd_gt(args: argparse.Namespace) -> int:
 def cmd_eval(args: argparse.Namespace) -> int:
     """As `graphthink eval --env virtualhome --planner llm`, for several domain variants side by side."""
     from graphthink.domain import load_domain
-    from graphthink.envs.virtualhome.evaluate import evaluate, summarize, write_report
-    from graphthink.eval.virtualhome import llm_plan_fn, vh_tasks
+    from graphthink.eval.report import virtualhome_summary, write_virtualhome_report
+    from graphthink.eval.virtualhome import evaluate, llm_plan_fn, vh_tasks
     from graphthink.planner import make_backend
 
     train, tasks = vh_tasks(args.n or None, args.seed, args.test_fraction)
@@ -94,9 +96,9 @@ def cmd_eval(args: argparse.Namespace) -> int:
         plan_fn = llm_plan_fn(domain, train, backend, args.strategy, args.constrained, not args.no_verify, k=args.k,
                               max_iterations=args.max_iterations, max_new_tokens=args.max_new_tokens)
         results[Path(path).stem] = evaluate(domain, tasks, plan_fn, name=Path(path).stem)
-    write_report(Path(args.out), results)
+    write_virtualhome_report(Path(args.out), results)
     for name, js in results.items():
-        s = summarize(js)
+        s = virtualhome_summary(js)
         print(f"{name}: success {s['success']}%, executable {s['executable']}% on {s['tasks']} tasks; "
               f"errors {s['errors']}")
     print(f"report in {args.out}/")
