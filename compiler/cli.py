@@ -154,7 +154,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("file")
     p.add_argument("name")
     p.add_argument("steps", help='low-level steps, e.g. "WALK(o); GRAB(o); PUTIN(o, WashingMachine)"')
-    p.add_argument("--model", default=None)
+    p.add_argument("--model", default=None, help="model directory for the runtime's transformers backend "
+                   "(default: the bundled SmolLM2-135M-Instruct)")
     p.set_defaults(run=cmd_suggest)
     return parser
 

@@ -10,13 +10,15 @@ the task-graph edges it would add; otherwise gtc says why the model's proposals 
 
 NAME is `Skill` (parameter classes inferred from how the domain's translations use the same actions) or
 `Skill(o: clothes, w: washer)`. STEPs are actions of one of the domain's targets: `WALK(o); PUTBACK(o, w)`.
-The model is loaded with transformers from the cache graphthink creates (~/.cache/graphthink/...) or --model.
+The model runs on the runtime's transformers backend (graphthink.planner.backends, the planner's own decoding
+with xgrammar), found by name only when a suggestion is asked for: gtc never imports the runtime, and without it
+installed every other command works. `suggest()` also takes any gtdomain.decoding.GrammarBackend.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
+import importlib
 import re
 import sys
 import tempfile
@@ -26,10 +28,13 @@ from pathlib import Path
 
 from compiler import check_file
 from compiler.diagnostics import did_you_mean, render_text
+from gtdomain.decoding import GrammarBackend
 from gtdomain.ir import Domain, Subtask
 
-DEFAULT_MODEL = "smollm2-135m-instruct"
+RUNTIME_BACKENDS = "graphthink.planner.backends"  # imported by name when suggesting, never statically
+DEFAULT_MODEL = "base"  # the runtime's name for the bundled SmolLM2-135M-Instruct (not the trained planner)
 MAX_LITERALS = 4
+MAX_NEW_TOKENS = 64
 ATTEMPTS = 3
 _STEP = re.compile(r"^\s*([A-Za-z_]\w*)\s*\(([^()]*)\)\s*$")
 _NAME = re.compile(r"^\s*([A-Za-z_]\w*)\s*(?:\((.*)\))?\s*$")
@@ -170,16 +175,17 @@ def parse_skill(domain: Domain, name: str, steps_text: str) -> Skill:
 
 # ---------------------------------------------------------------------------------------------- model
 
-def model_dir(model: str | None) -> Path:
-    if model:
-        path = Path(model).expanduser()
-    else:
-        root = Path(os.environ.get("GRAPHTHINK_CACHE", Path.home() / ".cache" / "graphthink"))
-        path = root / DEFAULT_MODEL
-    if not (path / "config.json").is_file():
-        raise SuggestError(f"no model at {path} (the bundled SmolLM2 is converted there the first time graphthink "
-                           "loads it, e.g. `graphthink plan ...`; or pass --model DIR)")
-    return path
+def runtime_backend(model: str | None) -> GrammarBackend:
+    """The runtime's transformers backend over `model` (a model directory; default the bundled base)."""
+    try:
+        backends = importlib.import_module(RUNTIME_BACKENDS)
+    except ImportError as err:
+        raise SuggestError(f"gtc suggest runs the model on the graphthink runtime, which is not importable "
+                           f"({err})") from None
+    try:
+        return backends.make_backend("transformers", model or DEFAULT_MODEL)
+    except (OSError, RuntimeError) as err:
+        raise SuggestError(str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__) from None
 
 
 def _members(domain: Domain, classes: tuple[str, ...]) -> frozenset[str]:
@@ -260,47 +266,6 @@ def prompt(domain: Domain, skill: Skill, feedback: str = "", attempt: int = 0) -
     return (f"Write the preconditions (pre) and effects (post) of a robot skill, using only these predicates:\n"
             f"{preds}\n\n" + "\n".join(blocks) + f"\n{note}Skill: {sig} with parameters "
             f"{', '.join(skill.param_names) or '(none)'}\nSteps: {steps}\n")
-
-
-class Generator:
-    """Greedy, grammar-constrained generation with transformers + xgrammar."""
-
-    def __init__(self, path: Path):
-        import torch
-        from transformers import AutoModelForCausalLM, AutoTokenizer
-
-        os.environ.setdefault("HF_HUB_OFFLINE", "1")
-        torch.set_num_threads(1)
-        self.torch = torch
-        self.tok = AutoTokenizer.from_pretrained(str(path))
-        self.model = AutoModelForCausalLM.from_pretrained(str(path), dtype=torch.float32)
-        self.model.eval()
-
-    def __call__(self, text: str, grammar: str, max_new_tokens: int = 64) -> str:
-        import xgrammar as xgr
-
-        info = xgr.TokenizerInfo.from_huggingface(self.tok, vocab_size=self.model.config.vocab_size)
-        compiled = xgr.GrammarCompiler(info).compile_grammar(grammar)
-        matcher = xgr.GrammarMatcher(compiled, terminate_without_stop_token=True)
-        bitmask = xgr.allocate_token_bitmask(1, info.vocab_size)
-        from transformers import DynamicCache
-
-        ids = self.tok(text, return_tensors="pt").input_ids
-        out: list[int] = []
-        cache = DynamicCache()
-        with self.torch.no_grad():
-            while len(out) < max_new_tokens and not matcher.is_terminated():
-                res = self.model(ids if not out else ids[:, -1:], cache=cache, use_cache=True)
-                cache = res.cache
-                logits = res.logits[0, -1].float()
-                matcher.fill_next_token_bitmask(bitmask)
-                xgr.apply_token_bitmask_inplace(logits.unsqueeze(0), bitmask, vocab_size=info.vocab_size)
-                nxt = int(self.torch.argmax(logits))
-                if not matcher.accept_token(nxt):
-                    break
-                out.append(nxt)
-                ids = self.torch.cat([ids, self.torch.tensor([[nxt]])], dim=1)
-        return self.tok.decode(out, skip_special_tokens=True)
 
 
 # ---------------------------------------------------------------------------------------------- checking
@@ -394,8 +359,9 @@ def edge_lines(base: Domain, cand: Domain, name: str) -> list[str]:
     return lines
 
 
-def suggest(args: argparse.Namespace) -> int:
-    """Entry point of `gtc suggest`; returns the exit code (0 checked suggestion, 1 none checked, 2 bad input)."""
+def suggest(args: argparse.Namespace, backend: GrammarBackend | None = None) -> int:
+    """Entry point of `gtc suggest`; returns the exit code (0 checked suggestion, 1 none checked, 2 bad input).
+    `backend` decodes (greedy, under the interface grammar); None: `runtime_backend(args.model)`."""
     path = Path(args.file)
     base, diags, texts = check_file(path)
     if base is None:
@@ -405,7 +371,7 @@ def suggest(args: argparse.Namespace) -> int:
         return 2 if any(d.code == "E801" for d in diags) else 1
     try:
         skill = parse_skill(base, args.name, args.steps)
-        gen = Generator(model_dir(args.model))
+        backend = backend or runtime_backend(args.model)
     except SuggestError as err:
         print(f"gtc suggest: error: {err}", file=sys.stderr)
         return 2
@@ -413,7 +379,7 @@ def suggest(args: argparse.Namespace) -> int:
     print(f"skill {skill.signature()}  (target {skill.target}; steps {skill.translation().split('=> ')[1]})")
     feedback, tried = "", []
     for attempt in range(1, ATTEMPTS + 1):
-        raw = gen(prompt(base, skill, feedback, attempt - 1), grammar)
+        raw = backend.generate([prompt(base, skill, feedback, attempt - 1)], MAX_NEW_TOKENS, constraint=grammar)[0]
         proposal = repair(base, skill, raw)
         cand, problems = check(path, skill, proposal)
         tried.append((proposal, problems))

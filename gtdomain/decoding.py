@@ -10,12 +10,21 @@ the steps that may follow X; with `max_steps` the nonterminals are also indexed 
 from __future__ import annotations
 
 import json
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Protocol
 
 from gtdomain.ir import Domain, Subtask
 
 PREFIX = '<answer>{"high_level": ['
 SUFFIX = "]}</answer>"
+
+
+class GrammarBackend(Protocol):
+    """An LLM that decodes under an EBNF grammar: the runtime's backends (graphthink.planner.backends) are
+    ones; `gtc suggest` is handed one and never builds its own."""
+
+    def generate(self, prompts: Sequence[str], max_new_tokens: int = 256, *, temperature: float = 0.0,
+                 constraint: str | None = None) -> list[str]: ...
 
 
 def _lit(text: str) -> str:

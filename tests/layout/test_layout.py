@@ -54,6 +54,18 @@ def test_a_build_loads_no_runtime_module(tmp_path):
     assert subprocess.run([sys.executable, "-c", code], cwd=ROOT, timeout=120).returncode == 0
 
 
+def test_gtc_suggest_loads_the_runtime_only_to_decode():
+    """`gtc suggest` decodes on the runtime's backend, imported by name when it suggests: loading the CLI and
+    the suggest module loads no runtime module, and the name it imports is the planner's backends module."""
+    code = ("import sys; import compiler.cli, compiler.suggest; "
+            "sys.exit(any(m.split('.')[0] == 'graphthink' for m in sys.modules))")
+    assert subprocess.run([sys.executable, "-c", code], cwd=ROOT, timeout=120).returncode == 0
+    from compiler.suggest import RUNTIME_BACKENDS
+    from graphthink.planner import backends
+
+    assert backends.__name__ == RUNTIME_BACKENDS and callable(backends.make_backend)
+
+
 @pytest.fixture(scope="module")
 def three_ways(tmp_path_factory):
     """The ALFRED domain loaded from its .gt file, from gtc's build directory and from the build's IR JSON."""

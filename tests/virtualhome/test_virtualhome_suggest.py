@@ -2,14 +2,26 @@
 
 from __future__ import annotations
 
+import argparse
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 from compiler import compile_file
 from compiler.cli import main as gtc
-from compiler.suggest import Proposal, SuggestError, check, edge_lines, interface_grammar, parse_skill, repair
+from compiler.suggest import (
+    Proposal,
+    SuggestError,
+    check,
+    edge_lines,
+    interface_grammar,
+    parse_skill,
+    repair,
+    suggest,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 VH = ROOT / "domains" / "virtualhome.gt"
@@ -97,3 +109,38 @@ def test_degenerate_proposals_are_rejected_with_a_clear_message(vh, pre, post, m
     cand, problems = check(VH, skill, Proposal(pre, post, ""))
     assert cand is None and len(problems) == 1 and message in problems[0]
     assert problems[0].startswith("degenerate proposal: ") and "\n" not in problems[0]
+
+
+def test_suggest_decodes_through_a_backend_and_retries_after_a_degenerate_proposal(vh, capsys):
+    """The loop hands each prompt and the interface grammar to the backend (the planner's, here scripted); a
+    degenerate first answer is fed back, the second is checked and printed with its edges."""
+    from graphthink.planner.backends import ScriptedBackend
+
+    backend = ScriptedBackend(["pre: none\npost: on(o, o)\n", "pre: holding(o)\npost: on(o, w), not holding(o)\n"])
+    args = argparse.Namespace(file=str(VH), name="Load(o: clothes, w: washer)", steps="WALK(w); PUTBACK(o, w)",
+                              model=None)
+    assert suggest(args, backend) == 0
+    out = capsys.readouterr().out
+    assert "proposal (attempt 2, checked by the compiler)" in out and "post on(o, w), not holding(o)" in out
+    assert "PickUp -> Load   (compatibility: established PickUp: holding(o))" in out
+    grammar = interface_grammar(vh, parse_skill(vh, args.name, args.steps))
+    assert backend.constraints == [grammar, grammar] and len(backend.prompts) == 2
+    assert "rejected: degenerate proposal: post 'on(o, o)' relates 'o' to itself" in backend.prompts[1]
+
+
+def test_suggest_with_only_bad_proposals_says_why_and_exits_1(capsys):
+    from graphthink.planner.backends import ScriptedBackend
+
+    args = argparse.Namespace(file=str(VH), name="Load(o: clothes, w: washer)", steps="WALK(w); PUTBACK(o, w)",
+                              model=None)
+    assert suggest(args, ScriptedBackend(["pre: holding(o)\npost: holding(o)\n"])) == 1
+    err = capsys.readouterr().err
+    assert "did not check; here is why" in err and err.count("attempt ") == 3 and "no effects" in err
+
+
+def test_a_missing_model_directory_is_one_line_and_exit_2(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "compiler.cli", "suggest", str(VH), "Load(o: clothes, w: washer)",
+                        "WALK(w); PUTBACK(o, w)", "--model", str(tmp_path / "none")],
+                       capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert r.returncode == 2 and r.stderr.startswith("gtc suggest: error: ") and r.stderr.count("\n") == 1
+    assert "no such model directory" in r.stderr
