@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 from gtdomain.prompts import STRATEGIES
@@ -28,7 +29,12 @@ def register(subparsers) -> None:
     p.add_argument("--max-iterations", type=int, default=3, help="generations at most, first one included")
     p.add_argument("--max-new-tokens", type=int, default=192)
     p.add_argument("--backend", default="transformers", help="'transformers' or an OpenAI-compatible base URL")
-    p.add_argument("--model", default=None, help="local HF model dir (default: bundled SmolLM2-135M-Instruct)")
+    p.add_argument("--model", default=None,
+                   help="the domain's trained planner (default: models/graphthink-virtualhome-135m for "
+                        "virtualhome.gt, else models/graphthink-alfred-135m), 'base' for the untrained "
+                        "SmolLM2-135M-Instruct, or a local HF model / LoRA adapter directory")
+    p.add_argument("--threads", type=int, default=1,
+                   help="torch threads for the local model (default 1; 2 plans ~1.3x faster on an idle 2-core CPU)")
     p.add_argument("--examples", default=None, help="training JSONL for few_shot/rag examples")
     p.add_argument("--retriever", choices=("bm25", "embedding"), default="bm25", help="rag retrieval")
     p.add_argument("--json", action="store_true",
@@ -52,13 +58,18 @@ def run(args: argparse.Namespace) -> int:
     if not 1 <= args.max_new_tokens <= MAX_NEW_TOKENS:
         print(f"graphthink plan: error: --max-new-tokens must be 1 to {MAX_NEW_TOKENS}", file=sys.stderr)
         return 2
+    if not 1 <= args.threads <= (os.cpu_count() or 1):
+        print(f"graphthink plan: error: --threads must be 1 to {os.cpu_count() or 1} (this machine's CPUs), "
+              f"not {args.threads}", file=sys.stderr)
+        return 2
     domain = load_domain(args.domain)
     env = load_objects(domain, args.objects)
     examples = load_examples(args.examples) if args.examples else None
     from graphthink.models import default_strategy, planner_for
 
-    model = args.model or (planner_for(domain.name) if args.backend in (None, "transformers") else None)
-    backend = make_backend(args.backend, model)
+    local = args.backend in (None, "transformers")
+    model = args.model or (planner_for(domain.name) if local else None)
+    backend = make_backend(args.backend, model, **({"threads": args.threads} if local else {}))
     strategy = args.strategy or default_strategy(model)
     planner = Planner(domain, backend, strategy=strategy, constrained=args.constrained, state_aware=args.state_aware,
                       verify=not args.no_verify, max_iterations=args.max_iterations,

@@ -59,6 +59,8 @@ CASES = [
          "--max-iterations must be at least 1"),
     Case("plan-max-new-tokens-0", ("plan", "--instruction", "hi", "--objects", OBJ, "--max-new-tokens", "0"), 2,
          "--max-new-tokens must be 1 to"),
+    Case("plan-threads-0", ("plan", "--instruction", "hi", "--objects", OBJ, "--threads", "0"), 2,
+         "--threads must be 1 to"),
     Case("plan-unknown-object", ("plan", "--instruction", "hi", "--objects", "Potato,Unicorn"), 1,
          "unknown object type(s) 'Unicorn'"),
     Case("plan-json-unknown-type", ("plan", "--instruction", "hi", "--objects", "o.json"), 1,
