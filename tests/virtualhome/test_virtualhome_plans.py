@@ -114,3 +114,13 @@ def test_cli_writes_the_split_and_rejects_bad_domains(tmp_path, capsys):
     assert main(["eval", "--domain", str(tmp_path / "missing.gt"), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "domain not found" in err
+
+
+def test_a_missing_precondition_the_simulator_cannot_name_is_an_error_not_a_crash(vh):
+    """virtualhome-eval's TemporalOrderChecker indexes the missing preconditions; picking the remote up while
+    seated on the couch (task 684_2) fails with none listed, which crashed the evaluation."""
+    task = next(t for t in load_tasks() if t.id == "684_2")
+    plan = [Step.parse(s) for s in ("Walk(home_office)", "Sit(couch)", "PickUp(remote_control)",
+                                    "SwitchOn(television)", "Watch(television)")]
+    j = judge(vh, task, plan)
+    assert not j.success and j.error  # judged, with its error category

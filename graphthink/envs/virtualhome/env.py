@@ -92,7 +92,8 @@ class VirtualHomeEnv:
         if nxt is None:
             if info.error_type is None:  # the executor found no node satisfying its checks
                 info.assign_error_type("other")
-            info = TemporalOrderChecker(info, copy.deepcopy(self._dicts)).run_checker()
+            if info.error_type != 1 or info.missing_preconds:  # its checker indexes them: none would crash it
+                info = TemporalOrderChecker(info, copy.deepcopy(self._dicts)).run_checker()
             category = ERROR_CATEGORY.get(info.get_error_type(), "other")
             return self._record(StepResult(line, False, category, info.get_error_string() or "not executable"))
         self._state = nxt
