@@ -128,8 +128,7 @@ def _engine_table(backend, planner, tasks) -> list[dict]:
     for threads in (1, 2):
         torch.set_num_threads(threads)
         for name, engine in engines.items():
-            backend.engine = engine
-            backend._prefix_ids, backend._prefix_cache = [], None  # caches differ in type between engines
+            backend.use_engine(engine)
             planner.plan(*tasks[0])
             secs, passes, plans = [], [], []
             for task in tasks:
@@ -144,8 +143,7 @@ def _engine_table(backend, planner, tasks) -> list[dict]:
                         "p90": secs[int(0.9 * (len(secs) - 1))], "ms_per_pass": statistics.median(passes),
                         "same_plan": sum(a == b for a, b in zip(plans, reference, strict=True))})
     torch.set_num_threads(1)
-    backend.engine = kept
-    backend._prefix_ids, backend._prefix_cache = [], None
+    backend.use_engine(kept)
     return out
 
 

@@ -91,7 +91,7 @@ def run(domain: Domain, names: Sequence[str], out: str | Path, n: int | None, ba
         model: str | None = None, strategy: str | None = None, constrained: bool = False, verify: bool = True,
         progress: bool = True, state_aware: bool = False) -> dict[str, list]:
     """Evaluate each planner in `names` on the (subsampled) test split and write the report into `out`."""
-    from graphthink.models import BASE_ALIASES, planner_for
+    from graphthink.models import default_strategy, planner_for
 
     train, tasks = vh_tasks(n)
     results = {}
@@ -100,7 +100,7 @@ def run(domain: Domain, names: Sequence[str], out: str | Path, n: int | None, ba
     # compact prompt); without one, the base model and the task-graph prompt (the ALFRED planner on
     # alfred_virtualhome.gt, cross-domain transfer, is `--model planner`).
     model = model or planner_for(domain.name) or "base"
-    strategy = strategy or ("task_graph" if model in BASE_ALIASES else "compact")
+    strategy = strategy or default_strategy(model)
     for name in names:
         if name == "oracle":
             fn, label = oracle_plan_fn(domain), "oracle"  # the GT-abstraction ceiling

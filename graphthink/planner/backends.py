@@ -219,6 +219,12 @@ class TransformersBackend:
             self._grammars.move_to_end(grammar)
         return hit
 
+    def use_engine(self, engine) -> None:
+        """Decode single prompts with `engine` (a FastLlama, or None for transformers' forward); the prompt-prefix
+        cache is dropped, its type depends on the engine."""
+        self.engine = engine
+        self._prefix_ids, self._prefix_cache = [], None
+
     def _forward(self, ids: list[int], cache):
         if self.engine is not None:
             return self.engine.forward(ids, cache)
@@ -239,8 +245,7 @@ class TransformersBackend:
             n = 0
             cache = self.engine.new_cache(len(ids) + room) if self.engine is not None else DynamicCache()
         elif self.engine is not None:
-            cache = self._prefix_cache.copy(capacity=len(ids) + room)
-            cache.crop(n)
+            cache = self._prefix_cache.copy(capacity=len(ids) + room, length=n)
         else:
             cache = copy.deepcopy(self._prefix_cache)
             if n < len(self._prefix_ids):

@@ -34,18 +34,20 @@ class KVCache:
         """Forget every position from `n` on."""
         self.n = min(self.n, n)
 
-    def copy(self, capacity: int | None = None) -> KVCache:
-        """An independent cache with the same first `n` positions (and room for `capacity`)."""
-        cap = max(capacity or self.capacity, self.n)
+    def copy(self, capacity: int | None = None, length: int | None = None) -> KVCache:
+        """An independent cache with the same first `length` positions (all `n` by default) and room for
+        `capacity`."""
+        n = self.n if length is None else min(self.n, length)
+        cap = max(capacity or self.capacity, n)
         k, v = [], []
         for src_k, src_v in zip(self.k, self.v, strict=True):
             nk = src_k.new_empty((src_k.shape[0], cap, src_k.shape[2]))
             nv = src_v.new_empty((src_v.shape[0], cap, src_v.shape[2]))
-            nk[:, : self.n] = src_k[:, : self.n]
-            nv[:, : self.n] = src_v[:, : self.n]
+            nk[:, :n] = src_k[:, :n]
+            nv[:, :n] = src_v[:, :n]
             k.append(nk)
             v.append(nv)
-        return KVCache(k, v, self.n)
+        return KVCache(k, v, n)
 
 
 class _Projection:
