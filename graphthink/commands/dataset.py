@@ -31,6 +31,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--parts", default="1,2,2,3", help="composed: parts per task, in turn (default 1,2,2,3)")
     p.add_argument("--paraphrase", type=float, default=0.5,
                    help="composed: share of parts said in our own phrasing (default 0.5)")
+    p.add_argument("--chain", type=float, default=0.0,
+                   help="composed: share of clauses that chain two types on one object (an object put in a "
+                        "container, then the container moved; default 0)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
 
@@ -68,12 +71,13 @@ def run(args: argparse.Namespace) -> int:
         parts = tuple(int(x) for x in args.parts.split(","))
     except ValueError:
         parts = ()
-    if not parts or not all(1 <= k <= 3 for k in parts) or not 0 <= args.paraphrase <= 1:
-        print("graphthink dataset: error: --parts must list numbers 1-3 (e.g. 2,3) and --paraphrase lie in [0, 1]",
-              file=sys.stderr)
+    if not parts or not all(1 <= k <= 3 for k in parts) or not 0 <= args.paraphrase <= 1 \
+            or not 0 <= args.chain <= 1:
+        print("graphthink dataset: error: --parts must list numbers 1-3 (e.g. 2,3) and --paraphrase and --chain "
+              "lie in [0, 1]", file=sys.stderr)
         return 2
     rows = generate_composed(n, args.seed, parts, progress=not args.quiet, stats=stats,
-                             paraphrase=args.paraphrase) if name == "composed" else \
+                             paraphrase=args.paraphrase, chain=args.chain) if name == "composed" else \
         generate(spec_for(name), n, args.seed, progress=not args.quiet, stats=stats)
     try:
         count = write_rows(args.out, rows)

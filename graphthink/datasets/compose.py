@@ -3,6 +3,9 @@
 Training data for long-horizon skill that stays inside ALFRED's own task types (paper 4.3 keeps the long set
 unseen): each part is sampled as the `train` split samples it, the parts bind distinct objects, their GT plans
 are concatenated and the whole plan must reach every part's goal in the type-level semantics and in the world.
+A part may be a *chain* of two of the types on one object: an object placed (or cleaned, heated, cooled and
+placed) in a portable container, then that container moved to a receptacle, said as two clauses ("Heat an egg
+and put it in a bowl, then take the bowl to the dining table."); its GT plan is searched for the joint goal.
 The joins are our own phrasing, not the long-horizon set's templates.
 """
 
@@ -10,18 +13,20 @@ from __future__ import annotations
 
 import random
 from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 
 from tqdm import tqdm
 
 from graphthink.datasets.generators import ALFRED, ALFRED_TYPES, Stats, _rng, split_floor_plans
 from graphthink.datasets.rows import Row
 from graphthink.datasets.scene import scene
-from graphthink.datasets.tasks import TaskInstance, _base, gt_plan, sample_args
+from graphthink.datasets.tasks import TaskInstance, _base, gt_plan, plan_for_goal, sample_args
 from graphthink.datasets.text import render
 from graphthink.datasets.world_check import run_in_semantics, world_supports
 from graphthink.domain import resource
 from graphthink.envs.alfred import AlfredWorld
 from graphthink.executor import Executor
+from graphthink.plan import Step
 
 COMPOSED_TYPE = "composed"
 JOINS_TWO = ("{0}, then {1}.", "{0}. After that, {1}.", "{0}. Also, {1}.", "{0}, and then {1}.")
@@ -46,6 +51,13 @@ PARAPHRASES: dict[str, tuple[str, ...]] = {
                                           "Bring {a o} in {a m} to {the r}.",
                                           "Put {a o} into {a m} and move the {m} to {the r}."),
 }
+# Chains: the first part's receptacle is a portable container, which the second part moves.
+CHAIN_FIRST = ("pick_and_place_simple", "pick_clean_then_place_in_recep", "pick_heat_then_place_in_recep",
+               "pick_cool_then_place_in_recep")
+CHAIN_MOVE = "pick_and_place_with_movable_recep"
+CHAIN_THEN = ("take the {m} to {the r}", "carry the {m} over to {the r}", "set the {m} on {the r}",
+              "move the {m} to {the r}", "put the {m} in {the r}", "bring the {m} to {the r}")
+CHAIN_JOINS = ("{0}, then {1}.", "{0} and {1}.", "{0}; then {1}.", "{0}, and after that {1}.")
 SEED_BASE = 6_000_000
 LAST_ONLY = ("look_at_obj_in_light",)  # ends holding the object: nothing can be picked up after it
 
@@ -57,37 +69,89 @@ def join_instructions(parts: Sequence[str], rng: random.Random) -> str:
     return rng.choice(JOINS_TWO if len(parts) == 2 else JOINS_THREE).format(*clauses)
 
 
+@dataclass(frozen=True)
+class Unit:
+    """One clause of a composed instruction: one task, or a chain of two on one object."""
+
+    parts: tuple[TaskInstance, ...]
+    plan: tuple[Step, ...]
+    text: str
+
+
+def _objects(inst: TaskInstance) -> set[str]:
+    return {v for p, v in inst.args.items() if "obj" in next(q.classes for q in inst.task.params if q.name == p)}
+
+
+def _say(inst: TaskInstance, rng: random.Random, paraphrase: float) -> str:
+    if paraphrase and rng.random() < paraphrase:
+        return render(rng.choice(PARAPHRASES[inst.task.name]), inst.args)
+    return inst.instruction(rng)
+
+
+def single_unit(name: str, sc, counts, rng: random.Random, taken: set[str], stats: Stats,
+                paraphrase: float) -> Unit | None:
+    task = sc.domain.task_by_name[name]
+    args = sample_args(task, sc, counts, rng)
+    if args is None or any(_base(sc, v) in taken for v in _objects(TaskInstance(task, args))):
+        stats.reject("no feasible distinct objects")
+        return None
+    inst = TaskInstance(task, args)
+    plan = gt_plan(inst, sc)
+    if plan is None:
+        stats.reject("no plan")
+        return None
+    return Unit((inst,), tuple(plan), _say(inst, rng, paraphrase))
+
+
+def chain_unit(sc, counts, rng: random.Random, taken: set[str], stats: Stats, paraphrase: float) -> Unit | None:
+    """A CHAIN_FIRST task whose receptacle is a container, then that container moved (the movable type)."""
+    first = sc.domain.task_by_name[rng.choice(CHAIN_FIRST)]
+    move = sc.domain.task_by_name[CHAIN_MOVE]
+    treatable = {n for c in first.params[0].classes for n in sc.env_objects.get(c, ())}
+    for _ in range(8):
+        args = sample_args(move, sc, counts, rng)
+        if args is not None and args["o"] in treatable and not {_base(sc, v) for v in args.values()} & taken:
+            break
+    else:
+        stats.reject("no feasible chain")
+        return None
+    head = TaskInstance(first, {"o": args["o"], "r": args["m"]})
+    tail = TaskInstance(move, args)
+    goal = tuple(dict.fromkeys(head.goal() + tail.goal()))
+    plan = plan_for_goal(goal, sc)
+    if plan is None:
+        stats.reject("no plan")
+        return None
+    then = render(rng.choice(CHAIN_THEN), args)
+    text = rng.choice(CHAIN_JOINS).format(_say(head, rng, paraphrase).rstrip("."), then[:1].lower() + then[1:])
+    return Unit((head, tail), tuple(plan), text)
+
+
 def compose_row(floor_plan: str, seed: int, k: int, rid: str, rng: random.Random, stats: Stats,
-                paraphrase: float = 0.5) -> Row | None:
-    """One composed row of `k` parts in `floor_plan`, or None (reason counted) when it cannot be built."""
+                paraphrase: float = 0.5, chain: float = 0.0) -> Row | None:
+    """One composed row of `k` clauses in `floor_plan` (each a chain with probability `chain`), or None
+    (reason counted) when it cannot be built."""
     sc = scene(str(resource(ALFRED)), floor_plan)
     world = AlfredWorld.from_floor_plan(floor_plan, seed)
+    counts = world.counts()
     types = rng.sample(ALFRED_TYPES, k)
     types.sort(key=lambda t: t in LAST_ONLY)
     if sum(t in LAST_ONLY for t in types) > 1:
         stats.reject("two parts end holding an object")
         return None
-    parts: list[TaskInstance] = []
-    plans = []
+    units: list[Unit] = []
     taken: set[str] = set()
     for name in types:
-        task = sc.domain.task_by_name[name]
-        args = sample_args(task, sc, world.counts(), rng)
-        if args is None or any(_base(sc, v) in taken for p, v in args.items()
-                               if p != "s" and "obj" in next(q.classes for q in task.params if q.name == p)):
-            stats.reject("no feasible distinct objects")
+        unit = (chain_unit(sc, counts, rng, taken, stats, paraphrase) if name not in LAST_ONLY and chain
+                and rng.random() < chain else single_unit(name, sc, counts, rng, taken, stats, paraphrase))
+        if unit is None:
             return None
-        inst = TaskInstance(task, args)
-        plan = gt_plan(inst, sc)
-        if plan is None:
-            stats.reject("no plan")
-            return None
-        taken |= {_base(sc, v) for p, v in args.items()
-                  if "obj" in next(q.classes for q in task.params if q.name == p)}
-        parts.append(inst)
-        plans.append(plan)
-    steps = [s for plan in plans for s in plan]
-    goal = tuple(g for inst in parts for g in inst.goal())
+        taken |= {_base(sc, v) for inst in unit.parts for v in _objects(inst)}
+        taken |= {_base(sc, inst.args["m"]) for inst in unit.parts if inst.task.name == CHAIN_MOVE}
+        units.append(unit)
+    parts = [inst for u in units for inst in u.parts]
+    steps = [s for u in units for s in u.plan]
+    goal = tuple(dict.fromkeys(g for inst in parts for g in inst.goal()))
     if not run_in_semantics(sc.domain, sc.env_objects, steps, goal).success:
         stats.reject("semantics")
         return None
@@ -99,10 +163,10 @@ def compose_row(floor_plan: str, seed: int, k: int, rid: str, rng: random.Random
         stats.reject("world: goal not reached")
         return None
     stats.kept += 1
-    said = [render(rng.choice(PARAPHRASES[i.task.name]), i.args) if paraphrase and rng.random() < paraphrase
-            else i.instruction(rng) for i in parts]
+    said = [u.text for u in units]
     instruction = said[0] if len(said) == 1 else join_instructions(said, rng)
-    critical = [s.text() for inst, plan in zip(parts, plans, strict=True) for s in inst.critical(plan)]
+    critical = list(dict.fromkeys(s.text() for u in units for inst in u.parts for s in inst.critical(list(u.plan))
+                                  if s in u.plan or "_" in s.args))
     return Row(id=rid, domain=ALFRED, task_type=COMPOSED_TYPE, floor_plan=floor_plan, seed=seed,
                instruction=instruction, env_objects=sc.env_objects, gt_plan=[s.text() for s in steps],
                critical=critical, goal=[g.to_json() for g in goal], horizon=len(steps),
@@ -110,9 +174,11 @@ def compose_row(floor_plan: str, seed: int, k: int, rid: str, rng: random.Random
 
 
 def generate_composed(n: int, seed: int = 0, parts: tuple[int, ...] = (1, 2, 2, 3), progress: bool = True,
-                      stats: Stats | None = None, max_tries: int = 40, paraphrase: float = 0.5) -> Iterator[Row]:
-    """`n` rows on the train scenes with `parts` parts in turn; each part is said in our own phrasing with
-    probability `paraphrase`, else with its task's templates; raises when fewer can be built."""
+                      stats: Stats | None = None, max_tries: int = 40, paraphrase: float = 0.5,
+                      chain: float = 0.0) -> Iterator[Row]:
+    """`n` rows on the train scenes with `parts` clauses in turn; each part is said in our own phrasing with
+    probability `paraphrase`, else with its task's templates, and each clause is a chain with probability
+    `chain`; raises when fewer can be built."""
     stats = stats if stats is not None else Stats()
     rng = _rng("compose", seed)
     plans = split_floor_plans("train")
@@ -123,7 +189,7 @@ def generate_composed(n: int, seed: int = 0, parts: tuple[int, ...] = (1, 2, 2, 
         if produced >= n:
             break
         row = compose_row(rng.choice(plans), SEED_BASE + seed * 100_000 + i, parts[produced % len(parts)],
-                          f"composed-{produced:05d}", rng, stats, paraphrase)
+                          f"composed-{produced:05d}", rng, stats, paraphrase, chain)
         if row is None:
             continue
         key = (row.floor_plan, tuple(row.gt_plan))

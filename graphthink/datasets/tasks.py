@@ -135,7 +135,11 @@ def _consistent(task: TaskType, values: Mapping[str, str], sc: Scene, counts: Ma
 
 def gt_plan(inst: TaskInstance, sc: Scene, max_depth: int = 16) -> list[Step] | None:
     """The shortest graph-valid plan over the scene's afforded steps (tidy first, unrestricted as fallback)."""
-    goal = inst.goal()
+    return plan_for_goal(inst.goal(), sc, max_depth)
+
+
+def plan_for_goal(goal: Sequence[GoalAtom], sc: Scene, max_depth: int = 16) -> list[Step] | None:
+    """The shortest graph-valid plan reaching `goal` (tidy first, unrestricted as fallback)."""
     for allowed in (tidy(goal), None):
         problem = make_problem(sc.domain, sc.env_objects, goal, allowed=allowed, steps=sc.steps)
         res = astar_plan(problem, max_depth=max_depth)
