@@ -2,9 +2,9 @@
 
 - TransformersBackend: a local causal LM (graphthink.models), greedy or sampled. One prompt: a prompt-prefix KV
   cache (the static part of the planning prompt is computed once) and grammar-constrained decoding with
-  xgrammar, jumping forward over forced text as the tokens the model itself writes (the forced string is
-  re-tokenized with the text before it and its last token is left to the model, so `)"` + `,` stays the `)",`
-  the model was trained on). Several prompts: one batched forward pass per token, a matcher per row.
+  xgrammar, jumping forward by drafting the forced text and letting the model verify it in the same forward
+  pass (a drafted token is kept only where the model itself writes it, so `)"` + `,` stays the `)",` the model
+  was trained on and no plan changes). Several prompts: one batched forward pass per token, a matcher per row.
 - OpenAIBackend: any OpenAI-compatible chat-completions server (vLLM, llama.cpp, `graphthink serve`), with
   timeouts, retries with backoff and a one-line error when the server is down.
 - ScriptedBackend: returns given outputs; for tests only.
@@ -32,6 +32,8 @@ Prompt = Union[str, list]  # noqa: UP007 - runtime alias
 Constraint = Union[str, PlanConstraint, None]  # noqa: UP007 - runtime alias
 STOP_TEXT = "</answer>"
 CONTRACT_PREFIX = "<think>"
+MAX_DRAFT = 12  # drafted tokens per forward pass at most
+STEP_END, NEXT_STEP = ')"', ', "'  # a plan step's closing text, and the separator a next step starts with
 
 
 def finished(text: str, contract_prefix: str | None) -> bool:
@@ -268,19 +270,22 @@ class TransformersBackend:
             return constraint.grammar, StepFilter(constraint.next_steps) if constraint.next_steps else None
         return constraint, None
 
-    def _jump_tokens(self, matcher, out: list[int]) -> list[int]:
-        """The forced continuation as the tokens the model itself would write: the canonical tokenization of
-        the text so far plus the forced string, minus its last token (which may merge with what follows, e.g.
-        a forced `)"` that the model writes as `)",`). Nothing is forced when the text would re-tokenize."""
-        jump = matcher.find_jump_forward_string()
-        if not jump:
+    def _draft(self, matcher, step_filter: StepFilter | None, out: list[int]) -> list[int]:
+        """Tokens proposed for what follows: the forced continuation (the grammar's forced string, or the longer
+        one the step filter forces inside a step) and, where it closes a step, the opening of the next one;
+        tokenized with the text before it. The model verifies each one."""
+        text = matcher.find_jump_forward_string()
+        if step_filter is not None and len(more := step_filter.forced()) > len(text):
+            text = more
+        if not text:
             return []
+        if text.endswith(STEP_END):  # a step closes: guess that another follows (verified like the rest)
+            text += NEXT_STEP
         head = self.tok.decode(out[-8:]) if out else ""
-        ids = self.tok.encode(head + jump, add_special_tokens=False)
         mine = self.tok.encode(head, add_special_tokens=False) if head else []
-        if ids[: len(mine)] != mine:
-            return []
-        return ids[len(mine):-1]
+        ids = self.tok.encode(head + text, add_special_tokens=False)
+        ids = ids[len(mine):] if ids[: len(mine)] == mine else self.tok.encode(text, add_special_tokens=False)
+        return ids[:MAX_DRAFT]
 
     def _filter_logits(self, logits, mask_row, step_filter: StepFilter) -> None:
         """State-aware mask: of the tokens the grammar allows, keep those the step filter admits (if any)."""
@@ -300,7 +305,32 @@ class TransformersBackend:
         probs = self.torch.softmax(logits / temperature, dim=-1)
         return int(self.torch.multinomial(probs, 1, generator=self.generator))
 
+    def _verify(self, logits, proposal: int, temperature: float) -> int:
+        """The token the model writes where `proposal` was drafted: greedy, its argmax; sampled, the proposal
+        with its probability, else a draw from the rest (speculative sampling with a one-token draft), so a
+        draft never changes the distribution of what is written."""
+        if temperature <= 0:
+            return int(self.torch.argmax(logits))
+        probs = self.torch.softmax(logits / temperature, dim=-1)
+        if float(self.torch.rand((), generator=self.generator)) < float(probs[proposal]):
+            return proposal
+        probs[proposal] = 0.0
+        if float(probs.sum()) <= 0:
+            return proposal
+        return int(self.torch.multinomial(probs / probs.sum(), 1, generator=self.generator))
+
+    def _forward_all(self, ids: list[int], cache):
+        """Logits of every position of `ids` (one row each) and the extended cache."""
+        if self.engine is not None:
+            return self.engine.forward(ids, cache, every=True)
+        out = self.model(self.torch.tensor([ids]), cache=cache, use_cache=True, logits_to_keep=len(ids))
+        return out.logits[0].float(), out.cache
+
     def _generate_one(self, prompt: Prompt, max_new_tokens: int, temperature: float, constraint: str | None) -> str:
+        """Decode one prompt. Under a grammar, after each token the model picks, the forced continuation is
+        drafted and run in the same forward pass; each drafted token is kept only where the model itself would
+        write it (`_verify`), and the first one it would not write is replaced by the model's own token. So
+        jump-forward saves passes without changing a plan."""
         import xgrammar as xgr
 
         torch = self.torch
@@ -311,48 +341,60 @@ class TransformersBackend:
             grammar, step_filter = self._unpack(constraint)
             matcher = xgr.GrammarMatcher(self._compiled(grammar), terminate_without_stop_token=True)
             bitmask = xgr.allocate_token_bitmask(1, self._vocab)
+
+        def masked(logits):
+            if matcher is not None:
+                matcher.fill_next_token_bitmask(bitmask)
+                xgr.apply_token_bitmask_inplace(logits.unsqueeze(0), bitmask, vocab_size=self._vocab)
+                if step_filter is not None:
+                    self._filter_logits(logits, bitmask[0], step_filter)
+            return logits
+
+        def take(token: int) -> bool:
+            """Append a token; True when the answer is complete."""
+            out.append(token)
+            if matcher is None:
+                return finished(self.tok.decode(out, skip_special_tokens=True), self.contract_prefix)
+            matcher.accept_token(token)
+            if step_filter is not None:
+                step_filter.accept(self.token_text(token))
+            return matcher.is_terminated()
+
         out: list[int] = []
         forced = passes = 0
         with torch.no_grad():
-            logits, cache, cached = self._prefill(ids, max_new_tokens)
+            logits, cache, cached = self._prefill(ids, max_new_tokens + MAX_DRAFT)
+            length = len(ids)
             t_prefill = time.perf_counter() - t0
             passes += 1
+            nxt: int | None = None  # a token already chosen from the logits of a rejected draft position
             while len(out) < max_new_tokens:
-                if matcher is not None:
-                    if matcher.is_terminated():
+                if nxt is None:
+                    if matcher is not None and matcher.is_terminated():
                         break
-                    toks = self._jump_tokens(matcher, out)[: max_new_tokens - len(out)] if self.jump_forward \
-                        else []
-                    if toks:
-                        for t in toks:
-                            matcher.accept_token(t)
-                            if step_filter is not None:
-                                step_filter.accept(self.token_text(t))
-                        out += toks
-                        forced += len(toks)
-                        if matcher.is_terminated() or len(out) >= max_new_tokens:
-                            break
-                        logits, cache = self._forward(toks, cache)
-                        passes += 1
-                        continue
-                    matcher.fill_next_token_bitmask(bitmask)
-                    xgr.apply_token_bitmask_inplace(logits.unsqueeze(0), bitmask, vocab_size=self._vocab)
-                    if step_filter is not None:
-                        self._filter_logits(logits, bitmask[0], step_filter)
-                nxt = self._pick(logits, temperature)
-                if nxt in self.stop_ids:
+                    nxt = self._pick(masked(logits), temperature)
+                if nxt in self.stop_ids or take(nxt):
                     break
-                out.append(nxt)
-                if matcher is not None:
-                    matcher.accept_token(nxt)
-                    if step_filter is not None:
-                        step_filter.accept(self.token_text(nxt))
-                    if matcher.is_terminated():
-                        break
-                elif finished(self.tok.decode(out, skip_special_tokens=True), self.contract_prefix):
-                    break
-                logits, cache = self._forward([nxt], cache)
+                draft = self._draft(matcher, step_filter, out)[: max_new_tokens - len(out)] \
+                    if matcher is not None and self.jump_forward else []
+                rows, cache = self._forward_all([nxt, *draft], cache)
                 passes += 1
+                length += 1 + len(draft)
+                nxt, done = None, False
+                for i, proposal in enumerate(draft):
+                    choice = self._verify(masked(rows[i]), proposal, temperature)
+                    if choice != proposal:  # the model writes something else here: drop the rest of the draft
+                        length -= len(draft) - i
+                        cache.crop(length)
+                        nxt = choice
+                        break
+                    forced += 1
+                    if take(proposal):
+                        done = True
+                        break
+                if done:
+                    break
+                logits = rows[-1]
         self.last_stats.append(GenStats(len(out), forced, passes, len(ids), cached, time.perf_counter() - t0,
                                         t_prefill))
         return self.tok.decode(out, skip_special_tokens=True)

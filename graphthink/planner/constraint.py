@@ -144,6 +144,20 @@ class StepFilter:
                 return False
         return True
 
+    def forced(self) -> str:
+        """Text every allowed step continues the current one with (and its closing quote when only one step is
+        left); empty outside a step."""
+        if self.current is None:
+            return ""
+        rests = [s[len(self.current):] for s in self._allowed if s.startswith(self.current)]
+        if not rests:
+            return ""
+        if len(rests) == 1:
+            return rests[0] + '"'
+        shortest = min(rests, key=len)
+        n = next((i for i, ch in enumerate(shortest) if any(r[i] != ch for r in rests)), len(shortest))
+        return shortest[:n]
+
     def accept(self, piece: str) -> None:
         for ch in piece:
             self.text += ch

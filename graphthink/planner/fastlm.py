@@ -4,8 +4,9 @@ At batch 1 a decode step of the 135M model is ~211 separate matrix-vector produc
 torch runs at ~6 GB/s, plus transformers' per-layer bookkeeping (~75 ms a token on this CPU). `FastLlama`
 computes the same function with the projections fused (q|k|v and gate|up: 4 products a layer), a preallocated
 KV cache, and, for one-token steps, int8 weight-only copies of the weights (symmetric, one scale per output
-channel, `torch.ops.aten._weight_int8pack_mm`: ~2.7x the bandwidth of a bf16 product). Passes over several
-tokens (the prompt, jump-forward text) use the bf16 weights, where the matrix units are fast.
+channel, `torch.ops.aten._weight_int8pack_mm`: ~2.7x the bandwidth of a bf16 product), also for passes of a
+few tokens (a token and its drafted continuation). Longer passes (the prompt) use the bf16 weights, where the
+matrix units are fast.
 
 `FastLlama.supports(model)` says whether a transformers model can use it (LlamaForCausalLM with default RoPE, no
 biases); the backend falls back to the model's own forward otherwise. The weights are shared with the model
@@ -16,6 +17,10 @@ from __future__ import annotations
 
 import torch
 import torch.nn.functional as F
+
+# Up to this many rows the int8 product reads half the bytes of the bf16 one and is faster on this CPU (a
+# one-token step, a drafted continuation); longer passes (the prompt) use the bf16 weights and the matrix units.
+INT8_ROWS = 4
 
 
 class KVCache:
@@ -52,7 +57,7 @@ class KVCache:
 
 class _Projection:
     """y = x W^T with W in the model's dtype, and an int8 weight-only copy (symmetric, one scale per output
-    channel) used for one-row inputs."""
+    channel) used for inputs of up to INT8_ROWS rows."""
 
     __slots__ = ("q8", "scale", "weight")
 
@@ -66,7 +71,7 @@ class _Projection:
             self.scale = scale
 
     def __call__(self, x: torch.Tensor) -> torch.Tensor:
-        if self.q8 is not None and x.shape[0] == 1:
+        if self.q8 is not None and x.shape[0] <= INT8_ROWS:
             return torch.ops.aten._weight_int8pack_mm(x, self.q8, self.scale)
         return F.linear(x, self.weight)
 
@@ -142,9 +147,9 @@ class FastLlama:
         rotated = torch.cat((-x[..., half:], x[..., :half]), dim=-1)
         return x * cos + rotated * sin
 
-    def forward(self, ids: list[int], cache: KVCache) -> tuple[torch.Tensor, KVCache]:
-        """Run `ids` after the cache's positions; returns the last position's logits and the (same, or a larger)
-        cache, now holding those positions too."""
+    def forward(self, ids: list[int], cache: KVCache, every: bool = False) -> tuple[torch.Tensor, KVCache]:
+        """Run `ids` after the cache's positions; returns the last position's logits (every position's, one row
+        each, with `every`) and the (same, or a larger) cache, now holding those positions too."""
         t, n = len(ids), cache.n
         if n + t > cache.capacity:
             cache = cache.copy(capacity=2 * (n + t))
@@ -168,8 +173,8 @@ class FastLlama:
             gate, up = layer.gate_up(h).chunk(2, dim=-1)
             x = x + layer.down(F.silu(gate) * up)
         cache.n = n + t
-        logits = self.lm_head(self._rmsnorm(x[-1:], self.norm))
-        return logits[0].float(), cache
+        logits = self.lm_head(self._rmsnorm(x if every else x[-1:], self.norm)).float()
+        return (logits if every else logits[0]), cache
 
 
 def _rope_theta(cfg) -> float | None:

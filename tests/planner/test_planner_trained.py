@@ -60,3 +60,28 @@ def test_demo_succeeds():
                           timeout=900)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     assert "SUCCESS" in proc.stdout
+
+
+def test_drafted_jump_forward_writes_the_model_own_plan_in_fewer_passes(planner_setup):
+    domain, backend, rows = planner_setup
+    planner = _planner(domain, backend, "state")
+    outputs, passes = {}, {}
+    for jump in (True, False):
+        backend.jump_forward = jump
+        backend.last_stats.clear()
+        outputs[jump] = [planner.plan(r.instruction, r.env_objects).raw for r in rows[:4]]
+        passes[jump] = sum(s.forward_passes for s in backend.last_stats)
+    backend.jump_forward = True
+    assert outputs[True] == outputs[False]
+    assert passes[True] * 2 < passes[False], passes
+
+
+def test_verify_keeps_only_what_the_model_would_write(planner_setup):
+    import torch
+
+    _, backend, _ = planner_setup
+    logits = torch.full((8,), -1e9)
+    logits[3] = 0.0
+    assert backend._verify(logits.clone(), 3, 0.0) == 3 and backend._verify(logits.clone(), 5, 0.0) == 3
+    assert {backend._verify(logits.clone(), 5, 1.0) for _ in range(20)} == {3}  # sampled: never a zero-p draft
+    assert {backend._verify(logits.clone(), 3, 1.0) for _ in range(20)} == {3}
