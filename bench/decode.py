@@ -123,7 +123,7 @@ def _engine_table(backend, planner, tasks) -> list[dict]:
     engines = {"transformers forward": None}
     if FastLlama.supports(backend.model):
         engines["fused, bf16"] = FastLlama(backend.model, int8=False)
-        engines["fused, int8 one-token steps"] = FastLlama(backend.model, int8=True)
+        engines["fused, int8 short passes"] = FastLlama(backend.model, int8=True)
     kept, out, reference = backend.engine, [], None
     for threads in (1, 2):
         torch.set_num_threads(threads)

@@ -385,7 +385,8 @@ class TransformersBackend:
                     choice = self._verify(masked(rows[i]), proposal, temperature)
                     if choice != proposal:  # the model writes something else here: drop the rest of the draft
                         length -= len(draft) - i
-                        cache.crop(length)
+                        # the engine's cache keeps a length, transformers' crops by a negative count
+                        cache.crop(length if self.engine is not None else i - len(draft))
                         nxt = choice
                         break
                     forced += 1

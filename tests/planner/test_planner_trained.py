@@ -74,6 +74,12 @@ def test_drafted_jump_forward_writes_the_model_own_plan_in_fewer_passes(planner_
     backend.jump_forward = True
     assert outputs[True] == outputs[False]
     assert passes[True] * 2 < passes[False], passes
+    engine = backend.engine
+    backend.use_engine(None)  # transformers' own forward: its cache crops a rejected draft the same way
+    try:
+        assert [planner.plan(r.instruction, r.env_objects).raw for r in rows[:2]] == outputs[True][:2]
+    finally:
+        backend.use_engine(engine)
 
 
 def test_verify_keeps_only_what_the_model_would_write(planner_setup):
