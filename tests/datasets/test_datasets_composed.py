@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import pytest
 
 from graphthink.datasets.compose import generate_composed
@@ -23,7 +25,7 @@ def _parts(row) -> list[dict[str, str]]:
 def _chains(row) -> list[tuple[dict[str, str], dict[str, str]]]:
     """Consecutive parts where the first's receptacle is the container the second moves, with one object."""
     ps = _parts(row)
-    return [(a, b) for a, b in zip(ps, ps[1:], strict=False) if "m" in b and a.get("r") == b["m"]
+    return [(a, b) for a, b in pairwise(ps) if "m" in b and a.get("r") == b["m"]
             and a.get("o") == b["o"]]
 
 
@@ -37,7 +39,7 @@ def test_every_clause_is_a_chain_that_moves_the_container_it_filled(chained):
         chains = _chains(row)
         assert len(chains) == len(_parts(row)) // 2, row.task_args
         steps = [Step.parse(s) for s in row.gt_plan]
-        for head, tail in chains:
+        for _, tail in chains:
             filled = steps.index(Step("PutPickObject", (tail["o"], tail["m"])))
             carried = steps.index(Step("PutObject", (tail["m"], tail["r"])))
             assert filled < carried, row.gt_plan
