@@ -37,6 +37,9 @@ PROPERTY_CLASSES = {
     "eatable": ("EATABLE",),
     "movable": ("MOVABLE",),
 }
+# classes the simulator lets the agent grab without the GRABBABLE property (evolving_graph/execution.py,
+# GrabExecutor.check_grabbable): GT programs grab water to pour it
+GRABBED_ANYWAY = {"grabbable": ("water", "child")}
 
 
 def package_root(name: str) -> Path:
@@ -60,10 +63,11 @@ def main() -> None:
                 rooms.add(name)
             elif name != "character":
                 props[name] |= set(node["properties"]) | set(sim.get(node["class_name"], ()))
-    classes = {name: sorted(c for c, ps in props.items() if set(ps) & set(wanted))
+    classes = {name: sorted(c for c, ps in props.items()
+                            if set(ps) & set(wanted) or c in GRABBED_ANYWAY.get(name, ()))
                for name, wanted in PROPERTY_CLASSES.items()}
     data = {
-        "source": f"virtualhome_eval: {len(files)} initial graphs of TrimmedTestScene1, resources/properties_data.json",
+        "source": f"virtualhome_eval: {len(files)} initial graphs of TrimmedTestScene1 + resources/properties_data.json",
         "room": sorted(rooms),
         "thing": sorted(props),
         **classes,

@@ -84,6 +84,8 @@ class StateAwareSteps:
             for name in names:
                 sub = self.domain.subtask_by_name[name]
                 for values in product(*self.pools[name]):
+                    if len(set(values)) < len(values):  # one object in two roles: Put(cup, cup)
+                        continue
                     binding = dict(zip((p.name for p in sub.params), values, strict=True))
                     if not unmet(state, sub.pre, binding):
                         out.update(_texts(name, sub.params, values))

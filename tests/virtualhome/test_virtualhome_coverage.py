@@ -55,6 +55,40 @@ def test_every_test_task_gt_plan_abstracts_and_executes(vh):
     assert set(failed) == set(INSTANCE_EXCEPTIONS), failed
 
 
+# Test tasks whose GT plan state-aware decoding cannot write, and why: the step is an error in the simulator too.
+DECODING_EXCEPTIONS = {
+    "509_2": "walks while lying (the simulator refuses: stand up first)",
+    "806_1": "walks while sitting (the simulator refuses: stand up first)",
+    "98_1": "walks while sitting (the simulator refuses: stand up first)",
+    "446_2": "two Puts of a plate after two PickUps: a type-level delete takes both plates out of the hands",
+}
+
+
+def test_state_aware_decoding_admits_the_test_tasks_gt_plans(vh):
+    """The constraint never takes the right plan away: each GT step is among the steps state-aware decoding
+    allows after the GT steps before it (the planner's view: the scene, the agent's own posture and hands)."""
+    from graphthink.envs.virtualhome.evaluate import planner_view
+    from graphthink.planner.constraint import StateAwareSteps
+
+    _, test = split(load_tasks())
+    refused = {}
+    for t in test:
+        env, initial = planner_view(vh, t)
+        allowed = StateAwareSteps(vh, env, initial)
+        plan = tuple(t.gt_plan)
+        first = next((i for i in range(len(plan)) if plan[i] not in allowed(plan[:i])), None)
+        if first is not None:
+            refused[t.id] = plan[:first + 1]
+    assert set(refused) == set(DECODING_EXCEPTIONS), refused
+
+
+def test_an_agent_seated_at_the_start_may_stand_up_first(vh, tasks):
+    from graphthink.envs.virtualhome.evaluate import planner_view
+
+    env, initial = planner_view(vh, tasks["158_1"])  # the character sits on the couch in the initial graph
+    assert ("sitting",) in initial and ("resting",) in initial
+
+
 def test_class_level_goal_allows_another_instance_of_the_same_class(vh, tasks):
     task = tasks["149_1"]
     run = run_plan(vh, task.plan_steps(), task.init_graph(), task.goal_spec())

@@ -29,7 +29,8 @@ def test_meta_classes_come_from_simulator_properties(vh):
     props = json.loads((ROOT / "domains" / "data" / "virtualhome_classes.json").read_text())["properties"]
     grabbable = vh.metaclass_by_name["grabbable"].members
     assert "washing_machine" not in grabbable and "soap" in grabbable
-    assert all("GRABBABLE" in props[m] for m in grabbable)
+    # the simulator grabs water without the property (GT programs grab it to pour it)
+    assert {m for m in grabbable if "GRABBABLE" not in props[m]} == {"water"}
     assert all("HAS_SWITCH" in props[m] for m in vh.metaclass_by_name["switchable"].members)
 
 
@@ -38,6 +39,16 @@ def test_laundry_edges_and_seated_walks(vh):
     assert ("Sit", "Walk") not in vh.edge_set and ("Sit", "StandUp") in vh.edge_set
     assert ("Walk", "StandUp") in vh.edge_set  # allow Walk -> * (the simulator refuses it while standing)
     assert explain(vh, "Sit", "Walk").origin == "forbid"
+
+
+def test_persisting_preconditions_give_edges_from_any_step(vh):
+    """Put -> Close (the dishwasher is open since the Open two steps back), Rinse -> SwitchOff, Sit -> Read: edges
+    the GT programs need; the compatibility rule alone (p establishes a precondition of q) has none of them."""
+    for edge in [("Put", "Close"), ("Rinse", "SwitchOff"), ("Sit", "Read"), ("Open", "Put")]:
+        assert edge in vh.edge_set, edge
+        assert explain(vh, *edge).origin == "allow"
+    assert explain(vh, "Sit", "Sleep").origin == "compatibility"  # Sit establishes resting, Sleep's precondition
+    assert ("Sit", "Walk") not in vh.edge_set and ("Walk", "Walk") not in vh.edge_set  # the forbids still win
 
 
 def test_every_subtask_translates_to_virtualhome_actions(vh):

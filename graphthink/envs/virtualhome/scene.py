@@ -110,8 +110,24 @@ def scene_view(domain: Domain, graph: Mapping, object_ids: Iterable[int], goal: 
         pred = _relation(domain, e["relation_type"])
         if a and b and pred:
             initial.append((pred, a, b))
+    initial += _character_atoms(domain, nodes[char], graph["edges"], names)
     atoms, missing = _goal_atoms(domain, goal or Goal(), nodes, names, char)
     return SceneView(env, tuple(dict.fromkeys(initial)), atoms, missing)
+
+
+def _character_atoms(domain: Domain, char: Mapping, edges: Iterable[Mapping], names: Mapping[int, str | None]
+                     ) -> list[Atom]:
+    """What the scene says of the agent itself: seated or lying (and so resting), the objects in its hands."""
+    out: list[Atom] = []
+    for state in char["states"]:
+        if state in CHAR_STATES:
+            out += [(p,) for p in (CHAR_STATES[state], "resting") if _has(domain, p, 0)]
+    for e in edges:
+        held = names.get(e["to_id"])
+        if e["from_id"] == char["id"] and e["relation_type"] in ("HOLDS_RH", "HOLDS_LH") and held \
+                and _has(domain, "holding", 1):
+            out.append(("holding", held))
+    return out
 
 
 def _goal_atoms(domain: Domain, goal: Goal, nodes: Mapping, names: Mapping[int, str | None],
