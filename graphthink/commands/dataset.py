@@ -25,6 +25,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="alfred: ALFRED split (default train), scenes as ALFRED splits them; virtualhome: train "
                    "(default) or test")
     p.add_argument("--no-augment", action="store_true", help="virtualhome train: no augmented variants")
+    p.add_argument("--domain", default=None,
+                   help="virtualhome train: write the plans in this cross-domain layer's subtasks (e.g. "
+                        "domains/alfred_virtualhome.gt), keeping those that carry over and reach the goal")
     p.add_argument("--n", type=int, default=None, help="number of tasks (default: 3500 / 820 / 821, long 1396, "
                    "novel 400)")
     p.add_argument("--seed", type=int, default=0, help="generation seed (same seed, same file)")
@@ -50,6 +53,9 @@ def run(args: argparse.Namespace) -> int:
 
     if args.kind == "virtualhome":
         return _virtualhome(args)
+    if args.domain is not None:
+        print("graphthink dataset: error: --domain applies to 'virtualhome' only", file=sys.stderr)
+        return 2
     if args.split == "test":
         print("graphthink dataset: error: --split test applies to 'virtualhome' only", file=sys.stderr)
         return 2
@@ -102,7 +108,16 @@ def _virtualhome(args: argparse.Namespace) -> int:
         print(f"graphthink dataset: error: --out {args.out}: is a directory; give a .jsonl file path", file=sys.stderr)
         return 2
     path = "domains/virtualhome.gt"
-    out = rows(load_domain(path), path, split, augment=not args.no_augment)
+    if args.domain is not None and split != "train":
+        print("graphthink dataset: error: --domain applies to the virtualhome train side only", file=sys.stderr)
+        return 2
+    if args.domain is not None:
+        from graphthink.datasets.virtualhome_rows import cross_domain_rows
+
+        out = cross_domain_rows(load_domain(path), load_domain(args.domain), args.domain,
+                                augment=not args.no_augment)
+    else:
+        out = rows(load_domain(path), path, split, augment=not args.no_augment)
     if args.n is not None:
         from itertools import islice
 

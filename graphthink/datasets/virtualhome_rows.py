@@ -14,6 +14,10 @@ simulator and kept only if it reaches its goal (class level: `Goal.unmet(by_clas
 A row's `env_objects` is the planner's view (`scene.scene_objects`: the scene, not the GT program); `goal`
 the goal's literals in the domain's names; `floor_plan` the VirtualHome scene; `seed` 0 (one scene graph per
 program); `task_type` the task family as an identifier (`wash_clothes`).
+
+`cross_domain_rows`: the same train side in a cross-domain layer's subtasks (domains/alfred_virtualhome.gt: each
+plan rewritten by `transfer.to_cross_domain`, kept only if the rewritten plan still reaches the goal), the
+training data of the cross-domain row with VirtualHome data (paper 4.5).
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ from graphthink.envs.virtualhome.evaluate import planner_view
 from graphthink.envs.virtualhome.resources import SCENE, identifier, load_graphs, load_program, program_dir, task_goals
 from graphthink.envs.virtualhome.runner import run_plan
 from graphthink.envs.virtualhome.scene import scene_objects, scene_view
+from graphthink.envs.virtualhome.transfer import to_cross_domain
 from graphthink.plan import Step
 from graphthink.simulate import simulate
 from gtdomain.ir import Domain
@@ -226,3 +231,12 @@ def rows(domain: Domain, domain_path: str, which: str, augment: bool = True) -> 
         return
     for n, (src, steps) in enumerate(train_sources(domain, augment)):
         yield to_row(domain, domain_path, src.task, f"vh-train-{n:04d}-{src.task.id}-{src.kind}", steps)
+
+
+def cross_domain_rows(source: Domain, domain: Domain, domain_path: str, augment: bool = True) -> Iterator[Row]:
+    """The train side (found and checked in `source`, domains/virtualhome.gt) with each plan rewritten into
+    `domain`'s subtasks; a row is kept when the whole plan carries over and still reaches the goal there."""
+    for n, (src, steps) in enumerate(train_sources(source, augment)):
+        plan, lost = to_cross_domain(domain, steps if steps is not None else src.task.plan_steps())
+        if plan and not lost and _reaches(domain, src.task, plan):
+            yield to_row(domain, domain_path, src.task, f"vh-train-{n:04d}-{src.task.id}-{src.kind}", plan)

@@ -9,6 +9,7 @@ being written inside that set, so the token mask costs a few string operations p
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from itertools import product
@@ -19,11 +20,14 @@ from gtdomain.ir import Domain
 
 NextSteps = Callable[[tuple[str, ...]], frozenset[str]]
 PLAN_OPEN = '{"high_level": ['
-# A block of up to MAX_BLOCK steps may occur MAX_REPEATS times in a row, not more: the guard against the loops an
-# undertrained model falls into ("PickUp(cup)", "Put(cup, sink)", ... to the token limit). Of the GT plans of
-# 12,000 generated ALFRED rows and the 455 VirtualHome train rows, one (a light switched on four times) breaks it.
+# The guard against the loops an undertrained model falls into ("PickUp(cup)", "Put(cup, sink)", ... to the token
+# limit): a block of up to MAX_BLOCK steps may occur MAX_REPEATS times in a row, and one step MAX_OCCURRENCES times
+# in a plan, not more. No GT plan of the generated ALFRED rows (train, composed, long-horizon: a step at most 3
+# times) or of the VirtualHome test split (3 times) breaks them; of the VirtualHome train split, one program
+# switches a light on four times in a row and one has a step five times (each with its reordered variant).
 MAX_REPEATS = 3
 MAX_BLOCK = 6
+MAX_OCCURRENCES = 4
 
 
 @dataclass(frozen=True)
@@ -93,10 +97,12 @@ class StateAwareSteps:
         return self._next[prefix]
 
 
-def looping_steps(prefix: tuple[str, ...], repeats: int = MAX_REPEATS, longest: int = MAX_BLOCK) -> set[str]:
-    """The steps that would end `prefix` with a block of steps repeated more than `repeats` times in a row: for
-    each block length L, the step that continues an L-periodic tail of (repeats + 1) * L - 1 steps."""
-    out = set()
+def looping_steps(prefix: tuple[str, ...], repeats: int = MAX_REPEATS, longest: int = MAX_BLOCK,
+                  occurrences: int = MAX_OCCURRENCES) -> set[str]:
+    """The steps that would end `prefix` with a block of steps repeated more than `repeats` times in a row (for
+    each block length L, the step that continues an L-periodic tail of (repeats + 1) * L - 1 steps), and the steps
+    `prefix` already has `occurrences` times."""
+    out = {step for step, n in Counter(prefix).items() if n >= occurrences}
     for size in range(1, longest + 1):
         n = (repeats + 1) * size - 1
         if len(prefix) < n:

@@ -62,3 +62,11 @@ def test_a_block_of_steps_repeats_at_most_three_times_in_a_row(alfred_domain):
     assert steps(third) - {"PutObject(Apple, CounterTop)"}  # other ways on stay open
     assert looping_steps(("a",) * 3) == {"a"} and looping_steps(("a",) * 2) == set()
     assert looping_steps(("x", "a", "b", "a", "b", "a")) == set()
+
+
+def test_a_step_occurs_at_most_four_times_in_a_plan():
+    from graphthink.planner.constraint import MAX_OCCURRENCES, looping_steps
+
+    varied = ("PickUp(cup)", "Put(cup, sink)", "PickUp(cup)", "Put(cup, cupboard)", "PickUp(cup)", "Put(cup, table)")
+    assert looping_steps(varied) == set()  # each block differs, so the run-length guard alone lets it go on
+    assert looping_steps((*varied, "PickUp(cup)", "Put(cup, desk)")) == {"PickUp(cup)"} and MAX_OCCURRENCES == 4

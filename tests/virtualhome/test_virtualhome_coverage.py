@@ -144,3 +144,20 @@ def test_virtualhome_rows_are_dataset_rows_and_train_rows(vh, tmp_path):
     assert {"room", "thing"} <= set(row.env_objects) and "wall" not in row.env_objects["thing"]
     _, test = split(load_tasks())
     assert not {r.id.split("-")[3] for r in read} & {t.id for t in test}
+
+
+def test_cross_domain_rows_are_in_the_layers_subtasks_and_reach_the_goal(vh, alf_vh):
+    """`graphthink dataset virtualhome --domain domains/alfred_virtualhome.gt`: the train side in ALFRED's
+    subtasks (the cross-domain row with VirtualHome data); each kept plan reaches its goal in the simulator."""
+    from graphthink.datasets.virtualhome_rows import cross_domain_rows
+
+    tasks = {t.id: t for t in load_tasks()}
+    got = list(islice(cross_domain_rows(vh, alf_vh, "domains/alfred_virtualhome.gt"), 3))
+    assert len(got) == 3 and all(r.domain == "domains/alfred_virtualhome.gt" for r in got)
+    for row in got:
+        steps = [Step.parse(s) for s in row.gt_plan]
+        assert all(s.action in alf_vh.subtask_by_name for s in steps)
+        task = tasks[row.id.split("-")[3]]
+        run = run_plan(alf_vh, steps, task.init_graph(), task.goal_spec())
+        assert run.success or run.class_success
+        assert set(row.env_objects) <= set(alf_vh.metaclass_by_name)  # the scene in the layer's meta-classes
