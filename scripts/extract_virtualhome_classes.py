@@ -67,7 +67,8 @@ def main() -> None:
                             if set(ps) & set(wanted) or c in GRABBED_ANYWAY.get(name, ()))
                for name, wanted in PROPERTY_CLASSES.items()}
     data = {
-        "source": f"virtualhome_eval: {len(files)} initial graphs of TrimmedTestScene1 + resources/properties_data.json",
+        "source": f"virtualhome_eval: {len(files)} initial graphs of TrimmedTestScene1"
+                  " + resources/properties_data.json",
         "room": sorted(rooms),
         "thing": sorted(props),
         **classes,

@@ -85,7 +85,7 @@ def test_state_aware_decoding_admits_the_test_tasks_gt_plans(vh):
 def test_an_agent_seated_at_the_start_may_stand_up_first(vh, tasks):
     from graphthink.envs.virtualhome.evaluate import planner_view
 
-    env, initial = planner_view(vh, tasks["158_1"])  # the character sits on the couch in the initial graph
+    _, initial = planner_view(vh, tasks["158_1"])  # the character sits on the couch in the initial graph
     assert ("sitting",) in initial and ("resting",) in initial
 
 
