@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Rebuild the VirtualHome planner, models/graphthink-virtualhome-135m (LoRA adapter over the bundled
 # SmolLM2-135M-Instruct), with the recipe of its model card:
-#   1. training data: `graphthink dataset virtualhome --split train` (455 rows: the train split's 237 annotated
+#   1. training data: `graphthink dataset virtualhome --split train` (541 rows: the train split's annotated
 #      tasks, goals derived in the simulator for the unannotated programs, swap/reorder variants; the 105 test
 #      tasks stay unseen), written under RUNS/data;
-#   2. one SFT stage (configs/sft_virtualhome_cpu.yaml: LoRA r=16, lr 1e-3 cosine over 114 steps of 8 rows = 2
+#   2. one SFT stage (configs/sft_virtualhome_cpu.yaml: LoRA r=16, lr 1e-3 cosine over 204 steps of 8 rows = 3
 #      epochs, max_length 512, bf16 autocast);
 #   3. the adapter, its curve and training facts copied into models/graphthink-virtualhome-135m/.
-# About 32 min on the 2-core CPU of BENCHMARKS.md. Usage: bash scripts/train_virtualhome_planner.sh [RUNS]
+# About 50 min on the 2-core CPU of BENCHMARKS.md. Usage: bash scripts/train_virtualhome_planner.sh [RUNS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 RUNS=${1:-runs/vh-planner}
@@ -17,7 +17,7 @@ D=$RUNS/data
 mkdir -p "$D"
 [ -s $D/vh_train.jsonl ] || $GT dataset virtualhome --split train --out $D/vh_train.jsonl --quiet
 [ -d "$RUNS/sft/adapter" ] || $GT train --stage sft --domain domains/virtualhome.gt --dataset $D/vh_train.jsonl \
-    --config configs/sft_virtualhome_cpu.yaml --max-steps 114 --output "$RUNS/sft"
+    --config configs/sft_virtualhome_cpu.yaml --max-steps 204 --output "$RUNS/sft"
 DEST=models/graphthink-virtualhome-135m
 mkdir -p "$DEST"
 cp "$RUNS"/sft/adapter/adapter_config.json "$RUNS"/sft/adapter/adapter_model.safetensors \

@@ -51,6 +51,7 @@ def run(args: argparse.Namespace) -> int:
     from graphthink.datasets.generators import DEFAULT_N, Stats, generate, spec_for
     from graphthink.datasets.rows import write_rows
 
+    signal.signal(signal.SIGTERM, _interrupt)  # as Ctrl-C: the partial temporary file is removed
     if args.kind == "virtualhome":
         return _virtualhome(args)
     if args.domain is not None:
@@ -72,7 +73,6 @@ def run(args: argparse.Namespace) -> int:
         print(f"graphthink dataset: error: --out {args.out}: is a directory; give a .jsonl file path", file=sys.stderr)
         return 2
     stats = Stats()
-    signal.signal(signal.SIGTERM, _interrupt)  # as Ctrl-C: the partial temporary file is removed
     try:
         parts = tuple(int(x) for x in args.parts.split(","))
     except ValueError:
@@ -122,6 +122,10 @@ def _virtualhome(args: argparse.Namespace) -> int:
         from itertools import islice
 
         out = islice(out, args.n)
-    count = write_rows(args.out, out)
+    try:
+        count = write_rows(args.out, out)
+    except KeyboardInterrupt:  # Ctrl-C or SIGTERM: write_rows has removed its temporary file
+        print("interrupted", file=sys.stderr)
+        return 130
     print(f"wrote {count} VirtualHome {split} tasks to {args.out}")
     return 0

@@ -49,10 +49,13 @@ def test_cli_n_beyond_capacity_fails_fast(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_cli_sigterm_leaves_nothing_behind(tmp_path):
+VH_CLI = [sys.executable, "-m", "graphthink.cli", "dataset", "virtualhome", "--quiet"]
+
+
+@pytest.mark.parametrize("cli", [[*CLI, "--n", "800"], VH_CLI], ids=["alfred", "virtualhome"])
+def test_cli_sigterm_leaves_nothing_behind(tmp_path, cli):
     out = tmp_path / "x.jsonl"
-    proc = subprocess.Popen([*CLI, "--n", "800", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+    proc = subprocess.Popen([*cli, "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     while not any(tmp_path.iterdir()) and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)
