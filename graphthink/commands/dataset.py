@@ -27,7 +27,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-augment", action="store_true", help="virtualhome train: no augmented variants")
     p.add_argument("--domain", default=None,
                    help="virtualhome train: write the plans in this cross-domain layer's subtasks (e.g. "
-                        "domains/alfred_virtualhome.gt), keeping those that carry over and reach the goal")
+                        "domains/alfred_virtualhome.gt), keeping those that still reach the goal")
     p.add_argument("--n", type=int, default=None, help="number of tasks (default: 3500 / 820 / 821, long 1396, "
                    "novel 400)")
     p.add_argument("--seed", type=int, default=0, help="generation seed (same seed, same file)")

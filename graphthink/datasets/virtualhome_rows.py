@@ -16,8 +16,9 @@ the goal's literals in the domain's names; `floor_plan` the VirtualHome scene; `
 program); `task_type` the task family as an identifier (`wash_clothes`).
 
 `cross_domain_rows`: the same train side in a cross-domain layer's subtasks (domains/alfred_virtualhome.gt: each
-plan rewritten by `transfer.to_cross_domain`, kept only if the rewritten plan still reaches the goal), the
-training data of the cross-domain row with VirtualHome data (paper 4.5).
+plan rewritten by `transfer.to_cross_domain` as the GT-abstraction ceiling's cross-domain row does, kept only if
+the rewritten plan still reaches the goal), the training data of the cross-domain row with VirtualHome data
+(paper 4.5).
 """
 
 from __future__ import annotations
@@ -235,8 +236,9 @@ def rows(domain: Domain, domain_path: str, which: str, augment: bool = True) -> 
 
 def cross_domain_rows(source: Domain, domain: Domain, domain_path: str, augment: bool = True) -> Iterator[Row]:
     """The train side (found and checked in `source`, domains/virtualhome.gt) with each plan rewritten into
-    `domain`'s subtasks; a row is kept when the whole plan carries over and still reaches the goal there."""
+    `domain`'s subtasks (steps without a counterpart dropped: a walk is part of each ALFRED subtask's
+    translation); a row is kept when the rewritten plan still reaches the goal there."""
     for n, (src, steps) in enumerate(train_sources(source, augment)):
-        plan, lost = to_cross_domain(domain, steps if steps is not None else src.task.plan_steps())
-        if plan and not lost and _reaches(domain, src.task, plan):
+        plan, _ = to_cross_domain(domain, steps if steps is not None else src.task.plan_steps())
+        if plan and _reaches(domain, src.task, plan):
             yield to_row(domain, domain_path, src.task, f"vh-train-{n:04d}-{src.task.id}-{src.kind}", plan)
