@@ -37,6 +37,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--chain", type=float, default=0.0,
                    help="composed: share of clauses that chain two types on one object (an object put in a "
                         "container, then the container moved; default 0)")
+    p.add_argument("--fuse", type=float, default=0.0,
+                   help="composed: share of chains said in one clause ('Bring a warm egg in a bowl to the table'; "
+                        "default 0)")
+    p.add_argument("--double", type=float, default=0.0,
+                   help="composed: share of treated objects given two treatments (cleaned and heated, or cleaned "
+                        "and cooled; default 0)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
 
@@ -78,12 +84,13 @@ def run(args: argparse.Namespace) -> int:
     except ValueError:
         parts = ()
     if not parts or not all(1 <= k <= 3 for k in parts) or not 0 <= args.paraphrase <= 1 \
-            or not 0 <= args.chain <= 1:
-        print("graphthink dataset: error: --parts must list numbers 1-3 (e.g. 2,3) and --paraphrase and --chain "
-              "lie in [0, 1]", file=sys.stderr)
+            or not all(0 <= x <= 1 for x in (args.chain, args.fuse, args.double)):
+        print("graphthink dataset: error: --parts must list numbers 1-3 (e.g. 2,3) and --paraphrase, --chain, "
+              "--fuse and --double lie in [0, 1]", file=sys.stderr)
         return 2
     rows = generate_composed(n, args.seed, parts, progress=not args.quiet, stats=stats,
-                             paraphrase=args.paraphrase, chain=args.chain) if name == "composed" else \
+                             paraphrase=args.paraphrase, chain=args.chain, fuse=args.fuse,
+                             double=args.double) if name == "composed" else \
         generate(spec_for(name), n, args.seed, progress=not args.quiet, stats=stats)
     try:
         count = write_rows(args.out, rows)

@@ -5,8 +5,10 @@ unseen): each part is sampled as the `train` split samples it, the parts bind di
 are concatenated and the whole plan must reach every part's goal in the type-level semantics and in the world.
 A part may be a *chain* of two of the types on one object: an object placed (or cleaned, heated, cooled and
 placed) in a portable container, then that container moved to a receptacle, said as two clauses ("Heat an egg
-and put it in a bowl, then take the bowl to the dining table."); its GT plan is searched for the joint goal.
-The joins are our own phrasing, not the long-horizon set's templates.
+and put it in a bowl, then take the bowl to the dining table.") or, with `fuse`, as one ("Bring a warm egg in a
+bowl to the dining table."). With `double`, a treated object gets two treatments (cleaned and heated, or cleaned
+and cooled: "Rinse an apple and warm it up, then set it on the plate."). GT plans are searched for the joint goal.
+The joins and phrasings are our own, not the long-horizon set's templates.
 """
 
 from __future__ import annotations
@@ -58,6 +60,20 @@ CHAIN_MOVE = "pick_and_place_with_movable_recep"
 CHAIN_THEN = ("take the {m} to {the r}", "carry the {m} over to {the r}", "set the {m} on {the r}",
               "move the {m} to {the r}", "put the {m} in {the r}", "bring the {m} to {the r}")
 CHAIN_JOINS = ("{0}, then {1}.", "{0} and {1}.", "{0}; then {1}.", "{0}, and after that {1}.")
+# Two treatments of one object: the pairs whose goals can hold together (hot and cold exclude each other).
+CLEAN, HEAT, COOL = ("pick_clean_then_place_in_recep", "pick_heat_then_place_in_recep",
+                     "pick_cool_then_place_in_recep")
+DOUBLE_PAIRS = ((CLEAN, HEAT), (CLEAN, COOL))
+# Our words for a treatment: the verb that does it, the adjectives of its result (one clause each).
+VERBS = {CLEAN: ("rinse", "wash", "clean"), HEAT: ("heat", "warm up", "cook"), COOL: ("chill", "cool")}
+ADJECTIVES = {CLEAN: ("rinsed", "washed", "clean"), HEAT: ("heated", "warm", "hot"), COOL: ("chilled", "cold",
+                                                                                           "cooled")}
+DOUBLE_SAY = ("{V1} {a o} and {v2} it, then set it on {the r}.", "Bring {a o} to {the r} once you {v1} and {v2} it.",
+              "{V1} {a o}, {v2} it and put it in {the r}.", "Set {a adj} {o} on {the r}.")
+# One clause for a chain: `{adj}` is the treated object's adjectives ("" for a plain placement).
+FUSED_SAY = ("Bring {a adj} {o} in {a m} to {the r}.", "Set {a m} with {a adj} {o} in it on {the r}.",
+             "Take {a m} that has {a adj} {o} in it to {the r}.", "Move {a adj} {o} to {the r} inside {a m}.",
+             "Carry {a adj} {o} over to {the r} in {a m}.")
 SEED_BASE = 6_000_000
 LAST_ONLY = ("look_at_obj_in_light",)  # ends holding the object: nothing can be picked up after it
 
@@ -103,11 +119,67 @@ def single_unit(name: str, sc, counts, rng: random.Random, taken: set[str], stat
     return Unit((inst,), tuple(plan), _say(inst, rng, paraphrase))
 
 
-def chain_unit(sc, counts, rng: random.Random, taken: set[str], stats: Stats, paraphrase: float) -> Unit | None:
-    """A CHAIN_FIRST task whose receptacle is a container, then that container moved (the movable type)."""
-    first = sc.domain.task_by_name[rng.choice(CHAIN_FIRST)]
+def _treatable(sc, names: Sequence[str]) -> set[str]:
+    """Objects of the scene that every task in `names` can take as its object."""
+    sets = [{n for c in sc.domain.task_by_name[t].params[0].classes for n in sc.env_objects.get(c, ())}
+            for t in names]
+    return set.intersection(*sets)
+
+
+def _treatments(rng: random.Random, double: float, single: Sequence[str]) -> tuple[str, ...]:
+    """The task types said of one object: a DOUBLE_PAIRS pair with probability `double`, else one of `single`."""
+    if double and rng.random() < double:
+        return rng.choice(DOUBLE_PAIRS)
+    return (rng.choice(single),)
+
+
+def _adjectives(rng: random.Random, treatments: Sequence[str]) -> str:
+    said = [rng.choice(ADJECTIVES[t]) for t in treatments if t in ADJECTIVES]
+    return ", ".join(said)
+
+
+def _with_adjective(template: str, adjective: str) -> str:
+    """`{a adj} {o}` -> "a heated, rinsed {o}" (render fixes the article), or `{a o}` without an adjective."""
+    return template.replace("{a adj} {o}", f"a {adjective} {{o}}" if adjective else "{a o}")
+
+
+def _say_double(pair: Sequence[str], args: dict[str, str], rng: random.Random) -> str:
+    v1, v2 = (rng.choice(VERBS[t]) for t in pair)
+    template = rng.choice(DOUBLE_SAY).replace("{V1}", v1.capitalize()).replace("{v1}", v1).replace("{v2}", v2)
+    return render(_with_adjective(template, _adjectives(rng, pair)), args)
+
+
+def _unit(sc, parts: Sequence[TaskInstance], stats: Stats) -> tuple[Step, ...] | None:
+    plan = plan_for_goal(tuple(dict.fromkeys(g for inst in parts for g in inst.goal())), sc)
+    if plan is None:
+        stats.reject("no plan")
+    return None if plan is None else tuple(plan)
+
+
+def double_unit(sc, counts, rng: random.Random, taken: set[str], stats: Stats) -> Unit | None:
+    """Two treatments (DOUBLE_PAIRS) of one object, then the object placed: one clause."""
+    pair = rng.choice(DOUBLE_PAIRS)
+    second = sc.domain.task_by_name[pair[1]]
+    both = _treatable(sc, pair)
+    for _ in range(8):
+        args = sample_args(second, sc, counts, rng)
+        if args is not None and args["o"] in both and not {_base(sc, v) for v in args.values()} & taken:
+            break
+    else:
+        stats.reject("no feasible double treatment")
+        return None
+    parts = tuple(TaskInstance(sc.domain.task_by_name[t], args) for t in pair)
+    plan = _unit(sc, parts, stats)
+    return None if plan is None else Unit(parts, plan, _say_double(pair, args, rng))
+
+
+def chain_unit(sc, counts, rng: random.Random, taken: set[str], stats: Stats, paraphrase: float,
+               fuse: float = 0.0, double: float = 0.0) -> Unit | None:
+    """A CHAIN_FIRST task (or, with probability `double`, two treatments) whose receptacle is a container, then
+    that container moved (the movable type); said in one clause with probability `fuse`, else in two."""
+    treatments = _treatments(rng, double, CHAIN_FIRST)
     move = sc.domain.task_by_name[CHAIN_MOVE]
-    treatable = {n for c in first.params[0].classes for n in sc.env_objects.get(c, ())}
+    treatable = _treatable(sc, treatments)
     for _ in range(8):
         args = sample_args(move, sc, counts, rng)
         if args is not None and args["o"] in treatable and not {_base(sc, v) for v in args.values()} & taken:
@@ -115,22 +187,26 @@ def chain_unit(sc, counts, rng: random.Random, taken: set[str], stats: Stats, pa
     else:
         stats.reject("no feasible chain")
         return None
-    head = TaskInstance(first, {"o": args["o"], "r": args["m"]})
+    heads = tuple(TaskInstance(sc.domain.task_by_name[t], {"o": args["o"], "r": args["m"]}) for t in treatments)
     tail = TaskInstance(move, args)
-    goal = tuple(dict.fromkeys(head.goal() + tail.goal()))
-    plan = plan_for_goal(goal, sc)
+    plan = _unit(sc, (*heads, tail), stats)
     if plan is None:
-        stats.reject("no plan")
         return None
-    then = render(rng.choice(CHAIN_THEN), args)
-    text = rng.choice(CHAIN_JOINS).format(_say(head, rng, paraphrase).rstrip("."), then[:1].lower() + then[1:])
-    return Unit((head, tail), tuple(plan), text)
+    if fuse and rng.random() < fuse:
+        text = render(_with_adjective(rng.choice(FUSED_SAY), _adjectives(rng, treatments)), args)
+    else:
+        said = _say_double(treatments, {"o": args["o"], "r": args["m"]}, rng) if len(heads) == 2 \
+            else _say(heads[0], rng, paraphrase)
+        then = render(rng.choice(CHAIN_THEN), args)
+        text = rng.choice(CHAIN_JOINS).format(said.rstrip("."), then[:1].lower() + then[1:])
+    return Unit((*heads, tail), plan, text)
 
 
 def compose_row(floor_plan: str, seed: int, k: int, rid: str, rng: random.Random, stats: Stats,
-                paraphrase: float = 0.5, chain: float = 0.0) -> Row | None:
-    """One composed row of `k` clauses in `floor_plan` (each a chain with probability `chain`), or None
-    (reason counted) when it cannot be built."""
+                paraphrase: float = 0.5, chain: float = 0.0, fuse: float = 0.0, double: float = 0.0) -> Row | None:
+    """One composed row of `k` clauses in `floor_plan` (each a chain with probability `chain`; a treated
+    single clause gets two treatments with probability `double`), or None (reason counted) when it cannot be
+    built."""
     sc = scene(str(resource(ALFRED)), floor_plan)
     world = AlfredWorld.from_floor_plan(floor_plan, seed)
     counts = world.counts()
@@ -142,8 +218,12 @@ def compose_row(floor_plan: str, seed: int, k: int, rid: str, rng: random.Random
     units: list[Unit] = []
     taken: set[str] = set()
     for name in types:
-        unit = (chain_unit(sc, counts, rng, taken, stats, paraphrase) if name not in LAST_ONLY and chain
-                and rng.random() < chain else single_unit(name, sc, counts, rng, taken, stats, paraphrase))
+        if name not in LAST_ONLY and chain and rng.random() < chain:
+            unit = chain_unit(sc, counts, rng, taken, stats, paraphrase, fuse, double)
+        elif name in (CLEAN, HEAT, COOL) and double and rng.random() < double:
+            unit = double_unit(sc, counts, rng, taken, stats)
+        else:
+            unit = single_unit(name, sc, counts, rng, taken, stats, paraphrase)
         if unit is None:
             return None
         taken |= {_base(sc, v) for inst in unit.parts for v in _objects(inst)}
@@ -175,10 +255,11 @@ def compose_row(floor_plan: str, seed: int, k: int, rid: str, rng: random.Random
 
 def generate_composed(n: int, seed: int = 0, parts: tuple[int, ...] = (1, 2, 2, 3), progress: bool = True,
                       stats: Stats | None = None, max_tries: int = 40, paraphrase: float = 0.5,
-                      chain: float = 0.0) -> Iterator[Row]:
+                      chain: float = 0.0, fuse: float = 0.0, double: float = 0.0) -> Iterator[Row]:
     """`n` rows on the train scenes with `parts` clauses in turn; each part is said in our own phrasing with
-    probability `paraphrase`, else with its task's templates, and each clause is a chain with probability
-    `chain`; raises when fewer can be built."""
+    probability `paraphrase`, else with its task's templates, each clause is a chain with probability `chain`
+    (said in one clause with probability `fuse`), and a treated object gets two treatments with probability
+    `double`; raises when fewer can be built."""
     stats = stats if stats is not None else Stats()
     rng = _rng("compose", seed)
     plans = split_floor_plans("train")
@@ -189,7 +270,7 @@ def generate_composed(n: int, seed: int = 0, parts: tuple[int, ...] = (1, 2, 2, 
         if produced >= n:
             break
         row = compose_row(rng.choice(plans), SEED_BASE + seed * 100_000 + i, parts[produced % len(parts)],
-                          f"composed-{produced:05d}", rng, stats, paraphrase, chain)
+                          f"composed-{produced:05d}", rng, stats, paraphrase, chain, fuse, double)
         if row is None:
             continue
         key = (row.floor_plan, tuple(row.gt_plan))

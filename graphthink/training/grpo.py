@@ -56,6 +56,47 @@ def _dtype(name: str):
         raise ValueError(f"unknown dtype {name!r}") from None
 
 
+def _trainer_class():
+    """GRPOTrainer; on a CPU, the policy's log-probs from the model's own logits (bf16 autocast where the CPU
+    has it) in place of TRL's fused LM-head kernel.
+
+    TRL scores completions through its fused log-prob kernel, whose vocabulary tiles run in float32 outside
+    autocast (two thirds of an SFT step on a CPU, sft.py). Turning on TRL's own `bf16` would wrap the model's
+    forward in autocast for generation too, where it is ~50x slower on a CPU. So generation stays float32 and only
+    the scoring forward (and its backward) runs under autocast: the same log-probs, `log_softmax(logits / T)` at
+    the sampled tokens.
+    """
+    import torch
+    from trl import GRPOTrainer
+
+    from graphthink.models import bf16_supported
+
+    if torch.cuda.is_available():
+        return GRPOTrainer
+    autocast = bf16_supported()
+
+    class CpuGRPOTrainer(GRPOTrainer):
+        def _get_per_token_logps_and_entropies(self, model, input_ids, attention_mask, logits_to_keep,
+                                               batch_size=None, compute_entropy=False, compute_aux_loss=False,
+                                               **multimodal):
+            if any(v is not None for v in multimodal.values()):
+                raise ValueError("CpuGRPOTrainer scores text-only policies")
+            batch_size = batch_size or input_ids.size(0)
+            logps, entropies = [], []
+            for start in range(0, input_ids.size(0), batch_size):
+                ids = input_ids[start:start + batch_size]
+                with torch.autocast("cpu", dtype=torch.bfloat16, enabled=autocast):
+                    logits = model(input_ids=ids, attention_mask=attention_mask[start:start + batch_size],
+                                   use_cache=False, logits_to_keep=logits_to_keep + 1).logits
+                logprobs = torch.log_softmax(logits[:, :-1].float() / self.temperature, dim=-1)
+                logps.append(logprobs.gather(-1, ids[:, -logits_to_keep:, None]).squeeze(-1))
+                if compute_entropy:
+                    entropies.append(-(logprobs.exp() * logprobs).sum(-1))
+            return torch.cat(logps), torch.cat(entropies) if compute_entropy else None, None
+
+    return CpuGRPOTrainer
+
+
 def _latest_checkpoint(ckpt_dir: Path) -> str | None:
     ckpts = sorted(ckpt_dir.glob("checkpoint-*"), key=lambda p: int(p.name.split("-")[-1]))
     return str(ckpts[-1]) if ckpts else None
@@ -84,7 +125,7 @@ def train(domain: Domain, dataset: str | Path | list[dict[str, Any]], config: Tr
     final model; with `config.init_adapter` the SFT adapter is trained further and saved as adapter/."""
     import torch
     from transformers import AutoModelForCausalLM, AutoTokenizer
-    from trl import GRPOConfig, GRPOTrainer
+    from trl import GRPOConfig
 
     from graphthink.models import resolve_model_dir
 
@@ -132,8 +173,8 @@ def train(domain: Domain, dataset: str | Path | list[dict[str, Any]], config: Tr
     }, indent=2, default=str), encoding="utf-8")
 
     callbacks = [MetricsLog(metrics_path), StopFile(out / "STOP"), StopAt(config.stop_after)]
-    trainer = GRPOTrainer(model=model, reward_funcs=list(funcs.values()), args=args, train_dataset=train_ds,
-                          processing_class=tokenizer, peft_config=peft_config, callbacks=callbacks)
+    trainer = _trainer_class()(model=model, reward_funcs=list(funcs.values()), args=args, train_dataset=train_ds,
+                               processing_class=tokenizer, peft_config=peft_config, callbacks=callbacks)
     (out / "STOP").unlink(missing_ok=True)
     checkpoint = _latest_checkpoint(ckpt_dir) if resume else None
     trainer.train(resume_from_checkpoint=checkpoint)

@@ -58,3 +58,36 @@ def test_no_chain_unless_asked():
     assert all(not _chains(r) for r in rows)
     objects = [[p["o"] for p in _parts(r)] for r in rows]
     assert all(len(set(o)) == len(o) for o in objects)
+
+
+@pytest.fixture(scope="module")
+def doubled():
+    return list(generate_composed(10, seed=4, parts=(1, 2), progress=False, chain=0.5, double=1.0))
+
+
+def test_double_treatments_bind_one_object_and_both_hold_in_the_world_plan(doubled):
+    """Every treated object gets two treatments (cleaned and heated, or cleaned and cooled), both in the plan."""
+    pairs = 0
+    for row in doubled:
+        parts = _parts(row)
+        steps = [Step.parse(s) for s in row.gt_plan]
+        objects = [p["o"] for p in parts]
+        for o in set(objects):
+            done = {s.action for s in steps if s.args[:1] == (o,)}
+            if "CleanObject" in done:
+                assert done & {"HeatObject", "CoolObject"}, (o, row.gt_plan)
+                assert objects.count(o) >= 2, row.task_args
+                pairs += 1
+        assert not any({"HeatObject", "CoolObject"} <= {s.action for s in steps if s.args[:1] == (o,)}
+                       for o in objects), row.gt_plan
+    assert pairs >= 5
+
+
+def test_fused_chains_are_said_in_one_clause():
+    rows = list(generate_composed(8, seed=5, parts=(1,), progress=False, chain=1.0, fuse=1.0))
+    chains = [(row, tail) for row in rows for _, tail in _chains(row)]
+    assert len(chains) >= 5  # a look-at part is never chained
+    for row, tail in chains:
+        assert row.instruction.lower().count(words(tail["m"])) == 1, row.instruction
+        assert words(tail["r"]) in row.instruction.lower()
+
