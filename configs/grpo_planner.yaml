@@ -4,19 +4,19 @@
 stage: grpo
 model: null
 dtype: float32
-init_adapter: runs/planner/sft-2/adapter   # scripts/train_planner.sh passes --init-adapter
+init_adapter: runs/planner/sft-warm/adapter   # scripts/train_planner.sh passes --init-adapter
 ablation: null
 prompt: compact
 assistant_prefix: ""   # the fine-tuned model writes the contract itself
 seed: 0
 torch_threads: 2
 grpo:
-  max_steps: 20
+  max_steps: 40
   per_device_train_batch_size: 8
   gradient_accumulation_steps: 1
-  num_generations: 8           # one prompt, 8 sampled plans per step: the group whose advantages GRPO uses
-  max_completion_length: 160   # a 12-subtask plan is ~120 tokens
-  learning_rate: 2.0e-5
+  num_generations: 4           # two prompts, 4 sampled plans each per step: the groups whose advantages GRPO uses
+  max_completion_length: 192   # a 16-subtask plan is ~170 tokens
+  learning_rate: 3.0e-5
   lr_scheduler_type: constant
   temperature: 1.0
   beta: 0.0

@@ -1,5 +1,6 @@
-# Second SFT pass of the shipped planner: the first pass's adapter trained further on the composed tasks
-# (1-3 of the 7 types, our own phrasings) beside the train split; see scripts/train_planner.sh.
+# Second SFT stage of the shipped planner: the first stage's adapter (--init-adapter) trained further on composed
+# tasks with one-clause chains and doubly treated objects (`dataset composed --fuse --double`), beside replayed
+# train-split and chained rows; see scripts/train_planner.sh.
 stage: sft
 model: null
 lora:

@@ -7,10 +7,14 @@
 #      clauses chain two types on one object (put/clean/heat/cool it into a container, then move the container);
 #      the long-horizon set stays unseen;
 #   2. one SFT stage (configs/sft_planner.yaml: LoRA r=16, lr 1e-3 cosine over 300 steps of 8 rows, bf16 autocast);
-#   3. optional GRPO with the task-graph rewards from the SFT adapter (GRPO_STEPS=20; configs/grpo_planner.yaml);
-#      the shipped adapter is the SFT one (model card);
-#   4. the adapter, its curves and training facts copied into models/graphthink-alfred-135m/.
-# About 50 min on the 2-core CPU of BENCHMARKS.md (+1 min per GRPO step). Usage: bash scripts/train_planner.sh [RUNS]
+#   3. a second SFT stage from that adapter (configs/sft_planner_warm.yaml: lr 5e-4 cosine over 100 steps) on 2,000
+#      composed tasks whose chains may be said in one clause and whose treated objects may get two treatments
+#      (`dataset composed --fuse 0.5 --double 0.4`), beside 600 fresh train-split and 600 chained rows;
+#   4. optional GRPO with the task-graph rewards from the second stage's adapter (GRPO_STEPS=40;
+#      configs/grpo_planner.yaml) on 300 more two-clause composed tasks; the model card says which stage shipped;
+#   5. the adapter, its curves and training facts copied into models/graphthink-alfred-135m/.
+# About 70 + 30 min on an AMX CPU with 2 cores, about 2 h + 45 min on 2 AVX2 cores (+0.5-1 min per GRPO step).
+# Usage: bash scripts/train_planner.sh [RUNS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 RUNS=${1:-runs/planner}
@@ -28,15 +32,27 @@ mkdir -p "$D"
 [ -d "$RUNS/sft/adapter" ] || $GT train --config configs/sft_planner.yaml --max-steps 300 \
     --dataset $D/alfred_train.jsonl --dataset $D/alfred_composed.jsonl --dataset $D/alfred_composed_v2.jsonl \
     --dataset $D/alfred_composed_chain.jsonl --output "$RUNS/sft"
-FINAL="$RUNS/sft"
+[ -s $D/alfred_composed_fused.jsonl ] || $GT dataset composed --n 2000 --seed 3 --chain 0.6 --fuse 0.5 --double 0.4 \
+    --parts 2,3,2,3,1 --out $D/alfred_composed_fused.jsonl --quiet
+[ -s $D/alfred_train_replay.jsonl ] || $GT dataset alfred --split train --n 600 --seed 1 \
+    --out $D/alfred_train_replay.jsonl --quiet
+[ -s $D/alfred_composed_chain_replay.jsonl ] || $GT dataset composed --n 600 --seed 4 --chain 0.5 \
+    --out $D/alfred_composed_chain_replay.jsonl --quiet
+[ -d "$RUNS/sft-warm/adapter" ] || $GT train --config configs/sft_planner_warm.yaml --max-steps 100 \
+    --init-adapter "$RUNS/sft/adapter" --dataset $D/alfred_composed_fused.jsonl \
+    --dataset $D/alfred_train_replay.jsonl --dataset $D/alfred_composed_chain_replay.jsonl --output "$RUNS/sft-warm"
+FINAL="$RUNS/sft-warm"
 if [ "$GRPO_STEPS" -gt 0 ]; then
+  [ -s $D/grpo_pool.jsonl ] || $GT dataset composed --n 300 --seed 12 --chain 0.6 --fuse 0.5 --double 0.4 \
+      --parts 2 --out $D/grpo_pool.jsonl --quiet
   [ -d "$RUNS/grpo/adapter" ] || $GT train --config configs/grpo_planner.yaml --max-steps "$GRPO_STEPS" \
-      --init-adapter "$RUNS/sft/adapter" --dataset $D/alfred_composed_v2.jsonl --output "$RUNS/grpo"
+      --init-adapter "$RUNS/sft-warm/adapter" --dataset $D/grpo_pool.jsonl --output "$RUNS/grpo"
   FINAL="$RUNS/grpo"
 fi
 DEST=models/graphthink-alfred-135m
 mkdir -p "$DEST"
 cp "$FINAL"/adapter/adapter_config.json "$FINAL"/adapter/adapter_model.safetensors "$FINAL"/adapter/graphthink.json "$DEST"/
 cp "$RUNS"/sft/loss_curve.png "$DEST"/sft_loss_curve.png
+cp "$RUNS"/sft-warm/loss_curve.png "$DEST"/sft_warm_loss_curve.png
 [ ! -f "$RUNS"/grpo/reward_curve.png ] || cp "$RUNS"/grpo/reward_curve.png "$DEST"/grpo_experiment_reward_curve.png
 echo "planner written to $DEST ($(du -h "$DEST"/adapter_model.safetensors | cut -f1) adapter)"

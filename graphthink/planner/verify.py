@@ -3,7 +3,8 @@
 Levels: parsing (the output contract), node (known subtask, argument count, objects in O_env of the parameter's
 meta-classes), edge (first step a start subtask, every transition an edge of the task graph) and state
 (preconditions hold when the step runs): each a reading of the graphthink.simulate trace. Error kinds follow the
-Embodied Agent Interface: parsing, hallucination, arg_count, transition, precondition, empty.
+Embodied Agent Interface: parsing, hallucination, arg_count, affordance (one object in two roles of a step:
+`PutObject(Bowl, Bowl)`), transition, precondition, empty.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ class ErrorKind(str, Enum):
     ARG_COUNT = "arg_count"
     TRANSITION = "transition"
     PRECONDITION = "precondition"
+    AFFORDANCE = "affordance"
 
     def __str__(self) -> str:
         return self.value
@@ -42,7 +44,8 @@ class Level(str, Enum):
 
 
 LEVEL = {ErrorKind.PARSING: Level.PARSE, ErrorKind.EMPTY: Level.NODE, ErrorKind.HALLUCINATION: Level.NODE,
-         ErrorKind.ARG_COUNT: Level.NODE, ErrorKind.TRANSITION: Level.EDGE, ErrorKind.PRECONDITION: Level.STATE}
+         ErrorKind.ARG_COUNT: Level.NODE, ErrorKind.AFFORDANCE: Level.NODE, ErrorKind.TRANSITION: Level.EDGE,
+         ErrorKind.PRECONDITION: Level.STATE}
 
 
 @dataclass(frozen=True)
@@ -171,6 +174,11 @@ def _step_errors(domain: Domain, env_objects: Mapping[str, Iterable[str]], r: St
         return [PlanError(ErrorKind.ARG_COUNT, i, f"{step.text()}: {r.bound.message}.",
                           f"write it as {sub.signature()}.")]
     errors = []
+    values = [b.values[p.name] for p in b.subtask.params]
+    twice = next((v for v in values if values.count(v) > 1), None)
+    if twice is not None:
+        errors.append(PlanError(ErrorKind.AFFORDANCE, i, f"{step.text()}: '{twice}' cannot fill two arguments of one "
+                                "step.", "give each argument a different object."))
     for prm in b.subtask.params:
         if prm.name in r.absent:
             cls, allowed = "|".join(prm.classes), env_members(domain, env_objects, prm.classes)
