@@ -3,8 +3,9 @@
 Levels: parsing (the output contract), node (known subtask, argument count, objects in O_env of the parameter's
 meta-classes), edge (first step a start subtask, every transition an edge of the task graph) and state
 (preconditions hold when the step runs): each a reading of the graphthink.simulate trace. Error kinds follow the
-Embodied Agent Interface: parsing, hallucination, arg_count, affordance (one object in two roles of a step:
-`PutObject(Bowl, Bowl)`), transition, precondition, empty.
+Embodied Agent Interface: parsing, hallucination, arg_count, transition, precondition, empty, and affordance (one
+object in two arguments of a step, `PutObject(Bowl, Bowl)`: a state-level error, as state-aware decoding refuses
+it, while the task graph and its grammar admit it).
 """
 
 from __future__ import annotations
@@ -44,8 +45,8 @@ class Level(str, Enum):
 
 
 LEVEL = {ErrorKind.PARSING: Level.PARSE, ErrorKind.EMPTY: Level.NODE, ErrorKind.HALLUCINATION: Level.NODE,
-         ErrorKind.ARG_COUNT: Level.NODE, ErrorKind.AFFORDANCE: Level.NODE, ErrorKind.TRANSITION: Level.EDGE,
-         ErrorKind.PRECONDITION: Level.STATE}
+         ErrorKind.ARG_COUNT: Level.NODE, ErrorKind.TRANSITION: Level.EDGE, ErrorKind.PRECONDITION: Level.STATE,
+         ErrorKind.AFFORDANCE: Level.STATE}
 
 
 @dataclass(frozen=True)

@@ -76,7 +76,7 @@ def test_objects_flat_list_json_file_and_errors(alfred_domain, tmp_path):
 def test_one_object_in_two_arguments_is_an_affordance_error(alfred_domain):
     plan = [S("PickupObject(Apple)"), S("PutPickObject(Apple, Bowl)"), S("PutObject(Bowl, Bowl)")]
     v = verify_steps(alfred_domain, plan, ENV)
-    assert not v.node_ok and not v.valid
+    assert v.graph_ok and not v.state_ok and not v.valid
     err = next(e for e in v.errors if e.kind == "affordance")
     assert err.step == 3 and "'Bowl'" in err.message and "different object" in err.fix
     assert verify_steps(alfred_domain, [*plan[:2], S("PutObject(Bowl, CounterTop)")], ENV).valid
