@@ -156,16 +156,23 @@ def _unit(sc, parts: Sequence[TaskInstance], stats: Stats) -> tuple[Step, ...] |
     return None if plan is None else tuple(plan)
 
 
+def _sample_fresh(task, sc, counts, rng: random.Random, objects: set[str], taken: set[str]
+                  ) -> dict[str, str] | None:
+    """Arguments for `task` whose object is one of `objects` and that bind nothing in `taken` (8 tries)."""
+    for _ in range(8):
+        args = sample_args(task, sc, counts, rng)
+        if args is not None and args["o"] in objects and not {_base(sc, v) for v in args.values()} & taken:
+            return args
+    return None
+
+
 def double_unit(sc, counts, rng: random.Random, taken: set[str], stats: Stats) -> Unit | None:
     """Two treatments (DOUBLE_PAIRS) of one object, then the object placed: one clause."""
     pair = rng.choice(DOUBLE_PAIRS)
     second = sc.domain.task_by_name[pair[1]]
     both = _treatable(sc, pair)
-    for _ in range(8):
-        args = sample_args(second, sc, counts, rng)
-        if args is not None and args["o"] in both and not {_base(sc, v) for v in args.values()} & taken:
-            break
-    else:
+    args = _sample_fresh(second, sc, counts, rng, both, taken)
+    if args is None:
         stats.reject("no feasible double treatment")
         return None
     parts = tuple(TaskInstance(sc.domain.task_by_name[t], args) for t in pair)
@@ -180,11 +187,8 @@ def chain_unit(sc, counts, rng: random.Random, taken: set[str], stats: Stats, pa
     treatments = _treatments(rng, double, CHAIN_FIRST)
     move = sc.domain.task_by_name[CHAIN_MOVE]
     treatable = _treatable(sc, treatments)
-    for _ in range(8):
-        args = sample_args(move, sc, counts, rng)
-        if args is not None and args["o"] in treatable and not {_base(sc, v) for v in args.values()} & taken:
-            break
-    else:
+    args = _sample_fresh(move, sc, counts, rng, treatable, taken)
+    if args is None:
         stats.reject("no feasible chain")
         return None
     heads = tuple(TaskInstance(sc.domain.task_by_name[t], {"o": args["o"], "r": args["m"]}) for t in treatments)
