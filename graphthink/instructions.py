@@ -150,12 +150,12 @@ class PlanChecks:
 
 def check_plan(domain: Domain, instruction: str, env_objects: Mapping[str, Iterable[str]],
                steps: Sequence[Step]) -> PlanChecks:
-    from graphthink.planner.verify import verify_steps
+    from graphthink.planner.verify import Level, verify_steps
 
     env = {c: list(v) for c, v in env_objects.items()}
     v = verify_steps(domain, list(steps), env)
     results = v.trace.steps if v.trace is not None else ()  # the simulate() trace the verifier read
-    graph = bool(steps) and v.parse_ok and v.edge_ok and all(r.bound.ok for r in results)
+    graph = bool(steps) and v.ok(Level.PARSE, Level.EDGE) and all(r.bound.ok for r in results)
     objects = all(not r.absent for r in results)  # arguments not scene objects of their meta-classes
     match = match_task(domain, instruction, env)
     unmet: list[str] = []
@@ -163,4 +163,4 @@ def check_plan(domain: Domain, instruction: str, env_objects: Mapping[str, Itera
     if match is not None:
         unmet = goal_check(domain, match, env, steps)
         goal = GOAL_NOT_REACHED if unmet or not steps else GOAL_REACHED
-    return PlanChecks(graph, objects, v.state_ok and bool(steps), goal, match, tuple(unmet))
+    return PlanChecks(graph, objects, v.ok(Level.STATE) and bool(steps), goal, match, tuple(unmet))

@@ -59,8 +59,9 @@ class StateAwareSteps:
         env = {c: sorted(set(v)) for c, v in env_objects.items()}
         # a parameter's pool: the scene's objects of its meta-classes, as semantics.class_members reads them (a
         # scene that lists Apple under obj still has a heatable Apple)
-        self.pools = {s.name: [sorted(class_members(domain, env, p.classes)) for p in s.params]
-                      for s in domain.subtasks}
+        pools = {s.name: [sorted(class_members(domain, env, p.classes)) for p in s.params] for s in domain.subtasks}
+        # every grounding of a subtask, less those with one object in two roles (Put(cup, cup))
+        self.groundings = {name: [v for v in product(*pool) if len(set(v)) == len(v)] for name, pool in pools.items()}
         self._states: dict[tuple[str, ...], State | None] = {(): initial_state(domain, env, extra_state)}
         self._next: dict[tuple[str, ...], frozenset[str]] = {}
 
@@ -87,9 +88,7 @@ class StateAwareSteps:
             names = self.domain.start_subtasks if last is None else self.domain.successors.get(last.action, ())
             for name in names:
                 sub = self.domain.subtask_by_name[name]
-                for values in product(*self.pools[name]):
-                    if len(set(values)) < len(values):  # one object in two roles: Put(cup, cup)
-                        continue
+                for values in self.groundings[name]:
                     binding = dict(zip((p.name for p in sub.params), values, strict=True))
                     if not unmet(state, sub.pre, binding):
                         out.update(_texts(name, sub.params, values))

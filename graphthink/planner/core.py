@@ -16,7 +16,7 @@ from graphthink.plan import Step, parse_completion
 from graphthink.planner.backends import Backend
 from graphthink.planner.constraint import PlanConstraint, StateAwareSteps
 from graphthink.planner.prompting import Example, PromptBuilder
-from graphthink.planner.verify import PlanError, Verification, verify_completion
+from graphthink.planner.verify import Level, PlanError, Verification, verify_completion
 from gtdomain.decoding import plan_grammar
 from gtdomain.ir import Domain
 
@@ -59,7 +59,7 @@ class PlanResult:
 
 
 def _score(v: Verification) -> tuple:
-    return (v.valid, v.graph_ok, v.parse_ok, -len(v.errors))
+    return (v.valid, v.graph_ok, v.ok(Level.PARSE), -len(v.errors))
 
 
 class Planner:

@@ -24,14 +24,14 @@ from graphthink.eval.judge import summarize as summarize_judgements
 from graphthink.planner.backends import Backend
 from graphthink.planner.core import Planner, PlanResult
 from graphthink.planner.prompting import load_examples
-from graphthink.planner.verify import Verification
+from graphthink.planner.verify import Level, Verification
 from gtdomain.ir import Domain
 from gtdomain.prompts import STRATEGIES
 
 
 def record(domain: Domain, row: dict, v: Verification, seconds: float = 0.0, iterations: int = 0) -> dict:
     """The one judge's verdict (graphthink.eval.judge) on a verified output, with the verifier's own findings."""
-    j = judge(domain, row, list(v.steps), seconds, iterations, parse_ok=v.parse_ok)
+    j = judge(domain, row, list(v.steps), seconds, iterations, parse_ok=v.ok(Level.PARSE))
     return {**j.to_json(), "valid": v.valid, "steps": len(v.steps), "errors": sorted({e.kind.value for e in v.errors})}
 
 

@@ -77,30 +77,18 @@ class Verification:
     def failed(self) -> frozenset[Level]:
         return frozenset(LEVEL[e.kind] for e in self.errors)
 
-    @property
-    def parse_ok(self) -> bool:
-        return Level.PARSE not in self.failed
-
-    @property
-    def node_ok(self) -> bool:
-        return Level.NODE not in self.failed
-
-    @property
-    def edge_ok(self) -> bool:
-        return Level.EDGE not in self.failed
-
-    @property
-    def state_ok(self) -> bool:
-        return Level.STATE not in self.failed
+    def ok(self, *levels: Level) -> bool:
+        """No error at any of `levels`."""
+        return self.failed.isdisjoint(levels)
 
     @property
     def graph_ok(self) -> bool:
         """The paper's graph verification: V_node * V_edge on a parsed, non-empty plan."""
-        return self.parse_ok and self.node_ok and self.edge_ok and bool(self.steps)
+        return self.ok(Level.PARSE, Level.NODE, Level.EDGE) and bool(self.steps)
 
     @property
     def valid(self) -> bool:
-        return self.graph_ok and self.state_ok
+        return self.graph_ok and self.ok(Level.STATE)
 
     def feedback(self) -> list[str]:
         return [e.feedback() for e in self.errors]

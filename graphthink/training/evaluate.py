@@ -54,7 +54,7 @@ def evaluate_model(domain: Domain, model: str | None, rows: list[dict], max_new_
     first attempt, or with `assistant_prefix` greedy outputs from the prefilled prompt, judged the same way."""
     from graphthink.plan import parse_completion
     from graphthink.planner.evaluate import record
-    from graphthink.planner.verify import verify_completion
+    from graphthink.planner.verify import Level, verify_completion
 
     if assistant_prefix:
         raws = _prefilled_outputs(domain, model, rows, assistant_prefix, max_new_tokens, batch_size)
@@ -78,7 +78,8 @@ def evaluate_model(domain: Domain, model: str | None, rows: list[dict], max_new_
     for row, raw, rw in zip(rows, raws, rewards, strict=True):
         ver = verify_completion(domain, parse_completion(raw), row["env_objects"])
         records.append({"id": row.get("id"), "task_type": row.get("task_type"), **record(domain, row, ver),
-                        "parse_ok": ver.parse_ok, "rewards": dict(zip(COMPONENTS, rw, strict=True)), "raw": raw[:400]})
+                        "parse_ok": ver.ok(Level.PARSE), "rewards": dict(zip(COMPONENTS, rw, strict=True)),
+                        "raw": raw[:400]})
     n = len(records)
 
     def pct(key: str) -> float:

@@ -9,6 +9,7 @@ import sys
 import pytest
 
 from graphthink.models import PLANNER_DIR
+from graphthink.planner.verify import Level
 
 pytestmark = [pytest.mark.slow,
               pytest.mark.skipif(not (PLANNER_DIR / "adapter_config.json").is_file(),
@@ -52,7 +53,7 @@ def test_batched_decoding_equals_one_by_one(planner_setup):
     batched = planner.plan_many(tasks, batch_size=4)
     single = [planner.plan(*t) for t in tasks]
     assert [[s.text() for s in b.plan] for b in batched] == [[s.text() for s in s1.plan] for s1 in single]
-    assert all(b.first.verification.state_ok for b in batched)  # executable by construction
+    assert all(b.first.verification.ok(Level.STATE) for b in batched)  # executable by construction
 
 
 def test_demo_succeeds():

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from graphthink.plan import Step, parse_completion
 from graphthink.planner.objects import ObjectsError, load_objects, split_objects
-from graphthink.planner.verify import verify_completion, verify_steps
+from graphthink.planner.verify import Level, verify_completion, verify_steps
 
 ENV = {"obj": ["Apple", "Knife", "Tomato", "TomatoSliced"], "rec": ["CounterTop", "Fridge", "Microwave", "SinkBasin"],
        "mov": ["Bowl"], "spec": ["Fridge", "Microwave", "SinkBasin"]}
@@ -23,7 +23,7 @@ def test_valid_plan_passes_all_levels(alfred_domain):
 
 def test_edge_error_names_allowed_successors(alfred_domain):
     v = verify_steps(alfred_domain, [S("PickupObject(Apple)"), S("PickupObject(Knife)")], ENV)
-    assert not v.edge_ok and not v.graph_ok
+    assert not v.ok(Level.EDGE) and not v.graph_ok
     err = next(e for e in v.errors if e.kind == "transition")
     assert err.step == 2 and "PutObject" in err.fix and "PickupObject [A]" not in err.fix
 
@@ -33,13 +33,13 @@ def test_node_error_lists_valid_objects_of_the_class(alfred_domain):
     err = next(e for e in v.errors if e.kind == "hallucination")
     assert "Banana" in err.message and "Apple" in err.fix and "CounterTop" not in err.fix
     v = verify_steps(alfred_domain, [S("PickupObject(CounterTop)")], ENV)
-    assert not v.node_ok
+    assert not v.ok(Level.NODE)
 
 
 def test_state_level_catches_put_without_holding(alfred_domain):
     plan = [S("OpenObject(Fridge)"), S("GotoLocation(CounterTop)"), S("PutObject(Apple, CounterTop)")]
     v = verify_steps(alfred_domain, plan, ENV)
-    assert v.graph_ok and not v.state_ok and not v.valid
+    assert v.graph_ok and not v.ok(Level.STATE) and not v.valid
     err = next(e for e in v.errors if e.kind == "precondition")
     assert err.step == 3 and "PickupObject(Apple)" in err.fix
 
@@ -76,7 +76,7 @@ def test_objects_flat_list_json_file_and_errors(alfred_domain, tmp_path):
 def test_one_object_in_two_arguments_is_an_affordance_error(alfred_domain):
     plan = [S("PickupObject(Apple)"), S("PutPickObject(Apple, Bowl)"), S("PutObject(Bowl, Bowl)")]
     v = verify_steps(alfred_domain, plan, ENV)
-    assert v.graph_ok and not v.state_ok and not v.valid
+    assert v.graph_ok and not v.ok(Level.STATE) and not v.valid
     err = next(e for e in v.errors if e.kind == "affordance")
     assert err.step == 3 and "'Bowl'" in err.message and "different object" in err.fix
     assert verify_steps(alfred_domain, [*plan[:2], S("PutObject(Bowl, CounterTop)")], ENV).valid

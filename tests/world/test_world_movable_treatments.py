@@ -9,7 +9,7 @@ from compiler.taskgraph import explain
 from graphthink.datasets.world_check import run_in_semantics, run_in_world
 from graphthink.envs.alfred import AlfredWorld, classes
 from graphthink.plan import Step
-from graphthink.planner.verify import verify_steps
+from graphthink.planner.verify import Level, verify_steps
 from graphthink.search import graph_valid
 from graphthink.simulate import ground_goal
 
@@ -60,5 +60,5 @@ def test_items_not_in_alfreds_list_are_rejected(alfred_domain):
     d = alfred_domain
     env = AlfredWorld.from_floor_plan(FLOOR_PLAN, SEED).env_objects(d)
     plan = [Step("PickupObject", ("Knife",)), Step("HeatObject", ("Knife", "Microwave"))]
-    assert not verify_steps(d, plan, env).node_ok
+    assert not verify_steps(d, plan, env).ok(Level.NODE)
     assert verify_steps(d, [plan[0], Step("CleanObject", ("Knife", "SinkBasin"))], env).valid
