@@ -1,5 +1,6 @@
 # GRPO stage of the shipped planner (models/graphthink-alfred-135m): continues the SFT adapter (init_adapter)
-# with the task-graph rewards R_fmt + R_node + R_edge + R_inst, compact prompt, on this 2-core CPU.
+# with the task-graph rewards R_fmt + R_node + R_edge + R_inst, compact prompt, on this 2-core CPU, over a pool of
+# train-side composed tasks the SFT planner fails (scripts/grpo_hard_pool.py).
 # Rebuild everything: scripts/train_planner.sh (docs/training.md).
 stage: grpo
 model: null
@@ -11,12 +12,12 @@ assistant_prefix: ""   # the fine-tuned model writes the contract itself
 seed: 0
 torch_threads: 2
 grpo:
-  max_steps: 40
+  max_steps: 60
   per_device_train_batch_size: 8
   gradient_accumulation_steps: 1
   num_generations: 4           # two prompts, 4 sampled plans each per step: the groups whose advantages GRPO uses
-  max_completion_length: 192   # a 16-subtask plan is ~170 tokens
-  learning_rate: 3.0e-5
+  max_completion_length: 224   # a 16-subtask plan is ~200 tokens
+  learning_rate: 1.0e-4       # LoRA; 3e-5 over 20 steps moved nothing (model card)
   lr_scheduler_type: constant
   temperature: 1.0
   beta: 0.0

@@ -10,8 +10,10 @@
 #   3. a second SFT stage from that adapter (configs/sft_planner_warm.yaml: lr 5e-4 cosine over 100 steps) on 2,000
 #      composed tasks whose chains may be said in one clause and whose treated objects may get two treatments
 #      (`dataset composed --fuse 0.5 --double 0.4`), beside 600 fresh train-split and 600 chained rows;
-#   4. optional GRPO with the task-graph rewards from the second stage's adapter (GRPO_STEPS=40;
-#      configs/grpo_planner.yaml) on 300 more two-clause composed tasks; the model card says which stage shipped;
+#   4. optional GRPO with the task-graph rewards from the second stage's adapter (GRPO_STEPS=60;
+#      configs/grpo_planner.yaml) on those of 700 more composed tasks (at most 16 subtasks) that the second stage
+#      plans wrong (scripts/grpo_hard_pool.py: a prompt the planner already solves gives GRPO no gradient); the
+#      model card says which stage shipped;
 #   5. the adapter, its curves and training facts copied into models/graphthink-alfred-135m/.
 # About 70 + 30 min on an AMX CPU with 2 cores, about 2 h + 45 min on 2 AVX2 cores (+0.5-1 min per GRPO step).
 # Usage: bash scripts/train_planner.sh [RUNS]
@@ -19,6 +21,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 RUNS=${1:-runs/planner}
 GT=${GT:-.venv/bin/graphthink}
+PY=${PY:-.venv/bin/python}
 GRPO_STEPS=${GRPO_STEPS:-0}
 export HF_HUB_OFFLINE=1
 D=$RUNS/data
@@ -43,8 +46,16 @@ mkdir -p "$D"
     --dataset $D/alfred_train_replay.jsonl --dataset $D/alfred_composed_chain_replay.jsonl --output "$RUNS/sft-warm"
 FINAL="$RUNS/sft-warm"
 if [ "$GRPO_STEPS" -gt 0 ]; then
-  [ -s $D/grpo_pool.jsonl ] || $GT dataset composed --n 300 --seed 12 --chain 0.6 --fuse 0.5 --double 0.4 \
-      --parts 2 --out $D/grpo_pool.jsonl --quiet
+  # candidates: 300 two-clause and 400 two-or-three-clause composed tasks; the pool is those the SFT planner fails
+  [ -s $D/grpo_candidates2.jsonl ] || $GT dataset composed --n 300 --seed 12 --chain 0.6 --fuse 0.5 --double 0.4 \
+      --parts 2 --out $D/grpo_candidates2.jsonl --quiet
+  [ -s $D/grpo_candidates3.jsonl ] || $GT dataset composed --n 400 --seed 13 --chain 0.6 --fuse 0.5 --double 0.4 \
+      --parts 2,3 --out $D/grpo_candidates3.jsonl --quiet
+  [ -s $D/grpo_hard2.jsonl ] || $PY scripts/grpo_hard_pool.py $D/grpo_candidates2.jsonl $D/grpo_hard2.jsonl \
+      --model "$RUNS/sft-warm/adapter" --max-horizon 13
+  [ -s $D/grpo_hard3.jsonl ] || $PY scripts/grpo_hard_pool.py $D/grpo_candidates3.jsonl $D/grpo_hard3.jsonl \
+      --model "$RUNS/sft-warm/adapter" --max-horizon 16
+  [ -s $D/grpo_pool.jsonl ] || cat $D/grpo_hard3.jsonl $D/grpo_hard2.jsonl > $D/grpo_pool.jsonl
   [ -d "$RUNS/grpo/adapter" ] || $GT train --config configs/grpo_planner.yaml --max-steps "$GRPO_STEPS" \
       --init-adapter "$RUNS/sft-warm/adapter" --dataset $D/grpo_pool.jsonl --output "$RUNS/grpo"
   FINAL="$RUNS/grpo"
