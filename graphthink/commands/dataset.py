@@ -43,6 +43,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--double", type=float, default=0.0,
                    help="composed: share of treated objects given two treatments (cleaned and heated, or cleaned "
                         "and cooled; default 0)")
+    p.add_argument("--slice", type=float, default=0.0, dest="slice_say",
+                   help="composed: share of clauses on a slice that say the slicing ('Cut a potato into slices, "
+                        "heat one of them and put it on the plate'; default 0)")
+    p.add_argument("--cut-first", type=float, default=0.0,
+                   help="composed: share of rows that cut all their slices first, said in a lead clause ('First cut "
+                        "up a potato and an apple. Then ...'; default 0)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
 
@@ -84,13 +90,14 @@ def run(args: argparse.Namespace) -> int:
     except ValueError:
         parts = ()
     if not parts or not all(1 <= k <= 3 for k in parts) or not 0 <= args.paraphrase <= 1 \
-            or not all(0 <= x <= 1 for x in (args.chain, args.fuse, args.double)):
+            or not all(0 <= x <= 1 for x in (args.chain, args.fuse, args.double, args.slice_say, args.cut_first)):
         print("graphthink dataset: error: --parts must list numbers 1-3 (e.g. 2,3) and --paraphrase, --chain, "
-              "--fuse and --double lie in [0, 1]", file=sys.stderr)
+              "--fuse, --double, --slice and --cut-first lie in [0, 1]", file=sys.stderr)
         return 2
     rows = generate_composed(n, args.seed, parts, progress=not args.quiet, stats=stats,
                              paraphrase=args.paraphrase, chain=args.chain, fuse=args.fuse,
-                             double=args.double) if name == "composed" else \
+                             double=args.double, slice_say=args.slice_say,
+                             cut_first=args.cut_first) if name == "composed" else \
         generate(spec_for(name), n, args.seed, progress=not args.quiet, stats=stats)
     try:
         count = write_rows(args.out, rows)

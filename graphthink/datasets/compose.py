@@ -7,8 +7,10 @@ A part may be a *chain* of two of the types on one object: an object placed (or 
 placed) in a portable container, then that container moved to a receptacle, said as two clauses ("Heat an egg
 and put it in a bowl, then take the bowl to the dining table.") or, with `fuse`, as one ("Bring a warm egg in a
 bowl to the dining table."). With `double`, a treated object gets two treatments (cleaned and heated, or cleaned
-and cooled: "Rinse an apple and warm it up, then set it on the plate."). GT plans are searched for the joint goal.
-The joins and phrasings are our own, not the long-horizon set's templates.
+and cooled: "Rinse an apple and warm it up, then set it on the plate."). With `slice`, a clause whose object is a
+slice says the slicing ("Cut a potato into slices, heat one of them and put it on the plate."), where the 7
+types' phrasings only name the slice. GT plans are searched for the joint goal. The joins and phrasings are our
+own, not the long-horizon set's templates.
 """
 
 from __future__ import annotations
@@ -74,8 +76,30 @@ DOUBLE_SAY = ("{V1} {a o} and {v2} it, then set it on {the r}.", "Bring {a o} to
 FUSED_SAY = ("Bring {a adj} {o} in {a m} to {the r}.", "Set {a m} with {a adj} {o} in it on {the r}.",
              "Take {a m} that has {a adj} {o} in it to {the r}.", "Move {a adj} {o} to {the r} inside {a m}.",
              "Carry {a adj} {o} over to {the r} in {a m}.")
+# A clause that says the slicing of a slice's whole object `{a w}` ("Cut a potato ..."), by what the clause does
+# with the slice: placed, treated (`{verbs}`: "rinse and heat"), put in a container that is then moved, two slices.
+SLICE_SAY: dict[str, tuple[str, ...]] = {
+    "place": ("Cut {a w} into slices and put one on {the r}.", "Slice up {a w} with a knife, then set a slice of it "
+              "on {the r}.", "Use a knife on {a w} and bring one of the slices to {the r}."),
+    "treat": ("Cut {a w} into slices, {verbs} one of them and put it on {the r}.",
+              "Slice up {a w}; take a slice, {verbs} it and bring it to {the r}.",
+              "Use a knife on {a w}, then {verbs} a slice of it and set it in {the r}."),
+    "chain": ("Cut {a w} into slices; {verbs} one, put it in {a m} and move the {m} to {the r}.",
+              "Slice up {a w}, {verbs} a slice of it, then bring it in {a m} to {the r}.",
+              "Use a knife on {a w}; {verbs} a slice, set it in {a m} and take the {m} to {the r}."),
+    "chain_plain": ("Cut {a w} into slices; put one in {a m} and move the {m} to {the r}.",
+                    "Slice up {a w}, then bring a slice of it in {a m} to {the r}."),
+    "two": ("Cut {a w} into slices and put two of them on {the r}.", "Slice up {a w}; bring two slices to {the r}."),
+}
+# Several slices' wholes cut first, in one knife session; then the clauses, which name the slices.
+SLICE_FIRST_SAY = ("First cut up {wholes}. Then {rest}", "Start by slicing {wholes} with a knife; then {rest}",
+                   "Cut {wholes} into slices first. After that, {rest}")
 SEED_BASE = 6_000_000
 LAST_ONLY = ("look_at_obj_in_light",)  # ends holding the object: nothing can be picked up after it
+# What a clause does with its object, for SLICE_SAY (look_at_obj_in_light keeps its own phrasing).
+SLICE_KIND = {"pick_and_place_simple": "place", "pick_clean_then_place_in_recep": "treat",
+              "pick_heat_then_place_in_recep": "treat", "pick_cool_then_place_in_recep": "treat",
+              "pick_two_obj_and_place": "two", "pick_and_place_with_movable_recep": "chain"}
 
 
 def join_instructions(parts: Sequence[str], rng: random.Random) -> str:
@@ -105,7 +129,7 @@ def _say(inst: TaskInstance, rng: random.Random, paraphrase: float) -> str:
 
 
 def single_unit(name: str, sc, counts, rng: random.Random, taken: set[str], stats: Stats,
-                paraphrase: float) -> Unit | None:
+                paraphrase: float, slice_say: float = 0.0) -> Unit | None:
     task = sc.domain.task_by_name[name]
     args = sample_args(task, sc, counts, rng)
     if args is None or any(_base(sc, v) in taken for v in _objects(TaskInstance(task, args))):
@@ -116,7 +140,9 @@ def single_unit(name: str, sc, counts, rng: random.Random, taken: set[str], stat
     if plan is None:
         stats.reject("no plan")
         return None
-    return Unit((inst,), tuple(plan), _say(inst, rng, paraphrase))
+    kind = SLICE_KIND.get(name)
+    said = _say_slice(sc, kind, (name,), inst.args, rng, slice_say) if kind else None
+    return Unit((inst,), tuple(plan), said or _say(inst, rng, paraphrase))
 
 
 def _treatable(sc, names: Sequence[str]) -> set[str]:
@@ -149,6 +175,57 @@ def _say_double(pair: Sequence[str], args: dict[str, str], rng: random.Random) -
     return render(_with_adjective(template, _adjectives(rng, pair)), args)
 
 
+def _whole(sc, name: str) -> str | None:
+    """`PotatoSliced` -> `Potato` (the object that is sliced), None for an object that is not a slice."""
+    base = _base(sc, name)
+    return base if base != name else None
+
+
+def _say_slice(sc, kind: str, treatments: Sequence[str], args: dict[str, str], rng: random.Random,
+               slice_say: float) -> str | None:
+    """A SLICE_SAY clause with probability `slice_say` when the clause's object is a slice, else None (no draw
+    when `slice_say` is 0, so files without it stay as they were)."""
+    whole = _whole(sc, args["o"])
+    if not slice_say or whole is None or rng.random() >= slice_say:
+        return None
+    verbs = " and ".join(rng.choice(VERBS[t]) for t in treatments if t in VERBS)
+    if kind == "chain" and not verbs:
+        kind = "chain_plain"
+    template = rng.choice(SLICE_SAY[kind]).replace("{verbs}", verbs)
+    return render(template, {**args, "w": whole})
+
+
+def _slicing(plan: Sequence[Step]) -> tuple[int, int] | None:
+    """The span [i, j) of the plan's knife session: `PickupObject(k)`, `SliceObject(_, k)`..., `PutObject(k, _)`."""
+    for i, step in enumerate(plan):
+        if step.action == "SliceObject" and i > 0 and plan[i - 1] == Step("PickupObject", (step.args[1],)):
+            j = i
+            while j < len(plan) and plan[j].action == "SliceObject" and plan[j].args[1:] == step.args[1:]:
+                j += 1
+            if j < len(plan) and plan[j].action == "PutObject" and plan[j].args[0] == step.args[1]:
+                return i - 1, j + 1
+    return None
+
+
+def slice_first(units: Sequence[Unit], rng: random.Random) -> tuple[list[Step], str] | None:
+    """The units' plan with every knife session merged into the first one, moved to the front, and the lead
+    clause that says it ("First cut up a potato and an apple. Then ..."); None with fewer than two sessions."""
+    spans = [_slicing(u.plan) for u in units]
+    sliced = [(u, sp) for u, sp in zip(units, spans, strict=True) if sp is not None]
+    if len(sliced) < 2:
+        return None
+    (first, (i, j)) = sliced[0]
+    knife = first.plan[i].args[0]
+    cuts = [Step("SliceObject", (s.args[0], knife)) for u, (a, b) in sliced for s in u.plan[a + 1:b - 1]]
+    rest = [s for u, sp in zip(units, spans, strict=True) for k, s in enumerate(u.plan)
+            if sp is None or not sp[0] <= k < sp[1]]
+    steps = [first.plan[i], *cuts, first.plan[j - 1], *rest]
+    wholes = [c.args[0] for c in cuts]
+    said = ", ".join(render("{a x}", {"x": w}).lower() for w in wholes[:-1]) + " and " + \
+        render("{a x}", {"x": wholes[-1]}).lower()
+    return steps, rng.choice(SLICE_FIRST_SAY).replace("{wholes}", said)
+
+
 def _unit(sc, parts: Sequence[TaskInstance], stats: Stats) -> tuple[Step, ...] | None:
     plan = plan_for_goal(tuple(dict.fromkeys(g for inst in parts for g in inst.goal())), sc)
     if plan is None:
@@ -166,7 +243,8 @@ def _sample_fresh(task, sc, counts, rng: random.Random, objects: set[str], taken
     return None
 
 
-def double_unit(sc, counts, rng: random.Random, taken: set[str], stats: Stats) -> Unit | None:
+def double_unit(sc, counts, rng: random.Random, taken: set[str], stats: Stats, slice_say: float = 0.0
+                ) -> Unit | None:
     """Two treatments (DOUBLE_PAIRS) of one object, then the object placed: one clause."""
     pair = rng.choice(DOUBLE_PAIRS)
     second = sc.domain.task_by_name[pair[1]]
@@ -177,13 +255,16 @@ def double_unit(sc, counts, rng: random.Random, taken: set[str], stats: Stats) -
         return None
     parts = tuple(TaskInstance(sc.domain.task_by_name[t], args) for t in pair)
     plan = _unit(sc, parts, stats)
-    return None if plan is None else Unit(parts, plan, _say_double(pair, args, rng))
+    if plan is None:
+        return None
+    return Unit(parts, plan, _say_slice(sc, "treat", pair, args, rng, slice_say) or _say_double(pair, args, rng))
 
 
 def chain_unit(sc, counts, rng: random.Random, taken: set[str], stats: Stats, paraphrase: float,
-               fuse: float = 0.0, double: float = 0.0) -> Unit | None:
+               fuse: float = 0.0, double: float = 0.0, slice_say: float = 0.0) -> Unit | None:
     """A CHAIN_FIRST task (or, with probability `double`, two treatments) whose receptacle is a container, then
-    that container moved (the movable type); said in one clause with probability `fuse`, else in two."""
+    that container moved (the movable type); said in one clause with probability `fuse`, else in two (a slice's
+    chain says its slicing with probability `slice_say`, before `fuse` is drawn)."""
     treatments = _treatments(rng, double, CHAIN_FIRST)
     move = sc.domain.task_by_name[CHAIN_MOVE]
     treatable = _treatable(sc, treatments)
@@ -196,7 +277,10 @@ def chain_unit(sc, counts, rng: random.Random, taken: set[str], stats: Stats, pa
     plan = _unit(sc, (*heads, tail), stats)
     if plan is None:
         return None
-    if fuse and rng.random() < fuse:
+    sliced = _say_slice(sc, "chain", treatments, args, rng, slice_say)
+    if sliced is not None:
+        text = sliced
+    elif fuse and rng.random() < fuse:
         text = render(_with_adjective(rng.choice(FUSED_SAY), _adjectives(rng, treatments)), args)
     else:
         said = _say_double(treatments, {"o": args["o"], "r": args["m"]}, rng) if len(heads) == 2 \
@@ -207,7 +291,8 @@ def chain_unit(sc, counts, rng: random.Random, taken: set[str], stats: Stats, pa
 
 
 def compose_row(floor_plan: str, seed: int, k: int, rid: str, rng: random.Random, stats: Stats,
-                paraphrase: float = 0.5, chain: float = 0.0, fuse: float = 0.0, double: float = 0.0) -> Row | None:
+                paraphrase: float = 0.5, chain: float = 0.0, fuse: float = 0.0, double: float = 0.0,
+                slice_say: float = 0.0, cut_first: float = 0.0) -> Row | None:
     """One composed row of `k` clauses in `floor_plan` (each a chain with probability `chain`; a treated
     single clause gets two treatments with probability `double`), or None (reason counted) when it cannot be
     built."""
@@ -221,13 +306,16 @@ def compose_row(floor_plan: str, seed: int, k: int, rid: str, rng: random.Random
         return None
     units: list[Unit] = []
     taken: set[str] = set()
+    hoist = bool(cut_first) and rng.random() < cut_first
+    if hoist:  # the lead clause says the slicing: the clauses name the slices
+        slice_say = 0.0
     for name in types:
         if name not in LAST_ONLY and chain and rng.random() < chain:
-            unit = chain_unit(sc, counts, rng, taken, stats, paraphrase, fuse, double)
+            unit = chain_unit(sc, counts, rng, taken, stats, paraphrase, fuse, double, slice_say)
         elif name in (CLEAN, HEAT, COOL) and double and rng.random() < double:
-            unit = double_unit(sc, counts, rng, taken, stats)
+            unit = double_unit(sc, counts, rng, taken, stats, slice_say)
         else:
-            unit = single_unit(name, sc, counts, rng, taken, stats, paraphrase)
+            unit = single_unit(name, sc, counts, rng, taken, stats, paraphrase, slice_say)
         if unit is None:
             return None
         taken |= {_base(sc, v) for inst in unit.parts for v in _objects(inst)}
@@ -235,6 +323,9 @@ def compose_row(floor_plan: str, seed: int, k: int, rid: str, rng: random.Random
         units.append(unit)
     parts = [inst for u in units for inst in u.parts]
     steps = [s for u in units for s in u.plan]
+    lead = slice_first(units, rng) if hoist else None
+    if lead is not None:
+        steps = lead[0]
     goal = tuple(dict.fromkeys(g for inst in parts for g in inst.goal()))
     if not run_in_semantics(sc.domain, sc.env_objects, steps, goal).success:
         stats.reject("semantics")
@@ -249,6 +340,8 @@ def compose_row(floor_plan: str, seed: int, k: int, rid: str, rng: random.Random
     stats.kept += 1
     said = [u.text for u in units]
     instruction = said[0] if len(said) == 1 else join_instructions(said, rng)
+    if lead is not None:
+        instruction = lead[1].replace("{rest}", instruction[:1].lower() + instruction[1:])
     critical = list(dict.fromkeys(s.text() for u in units for inst in u.parts for s in inst.critical(list(u.plan))
                                   if s in u.plan or "_" in s.args))
     return Row(id=rid, domain=ALFRED, task_type=COMPOSED_TYPE, floor_plan=floor_plan, seed=seed,
@@ -259,11 +352,14 @@ def compose_row(floor_plan: str, seed: int, k: int, rid: str, rng: random.Random
 
 def generate_composed(n: int, seed: int = 0, parts: tuple[int, ...] = (1, 2, 2, 3), progress: bool = True,
                       stats: Stats | None = None, max_tries: int = 40, paraphrase: float = 0.5,
-                      chain: float = 0.0, fuse: float = 0.0, double: float = 0.0) -> Iterator[Row]:
+                      chain: float = 0.0, fuse: float = 0.0, double: float = 0.0,
+                      slice_say: float = 0.0, cut_first: float = 0.0) -> Iterator[Row]:
     """`n` rows on the train scenes with `parts` clauses in turn; each part is said in our own phrasing with
     probability `paraphrase`, else with its task's templates, each clause is a chain with probability `chain`
     (said in one clause with probability `fuse`), and a treated object gets two treatments with probability
-    `double`; raises when fewer can be built."""
+    `double`; a clause whose object is a slice says the slicing with probability `slice_say`, and with
+    probability `cut_first` a row with two or more slices cuts them all first, said in a lead clause (`slice_say`
+    is then off for the row); raises when fewer can be built."""
     stats = stats if stats is not None else Stats()
     rng = _rng("compose", seed)
     plans = split_floor_plans("train")
@@ -274,7 +370,8 @@ def generate_composed(n: int, seed: int = 0, parts: tuple[int, ...] = (1, 2, 2, 
         if produced >= n:
             break
         row = compose_row(rng.choice(plans), SEED_BASE + seed * 100_000 + i, parts[produced % len(parts)],
-                          f"composed-{produced:05d}", rng, stats, paraphrase, chain, fuse, double)
+                          f"composed-{produced:05d}", rng, stats, paraphrase, chain, fuse, double, slice_say,
+                          cut_first)
         if row is None:
             continue
         key = (row.floor_plan, tuple(row.gt_plan))

@@ -91,3 +91,33 @@ def test_fused_chains_are_said_in_one_clause():
         assert row.instruction.lower().count(words(tail["m"])) == 1, row.instruction
         assert words(tail["r"]) in row.instruction.lower()
 
+
+
+def test_slice_clauses_say_the_slicing_of_the_whole_object():
+    rows = list(generate_composed(30, seed=5, progress=False, chain=0.5, slice_say=1.0))
+    sliced = [r for r in rows if any(s.startswith("SliceObject(") for s in r.gt_plan)]
+    assert sliced
+    for row in sliced:
+        text = row.instruction.lower()
+        for step in (Step.parse(s) for s in row.gt_plan):
+            if step.action == "SliceObject":
+                assert words(step.args[0]) in text, row.instruction  # "cut a potato", not only "potato slice"
+        assert any(w in text for w in ("cut ", "slice up", "knife")), row.instruction
+
+
+def test_cut_first_slices_every_whole_in_one_knife_session_and_reaches_the_goal():
+    domain = load_domain(REPO_ROOT / "domains" / "alfred.gt")
+    rows = list(generate_composed(16, seed=5, parts=(2, 3), progress=False, chain=0.5, cut_first=1.0))
+    led = [r for r in rows if sum(s.startswith("SliceObject(") for s in r.gt_plan) >= 2]
+    assert led
+    for row in led:
+        steps = [Step.parse(s) for s in row.gt_plan]
+        cuts = [i for i, s in enumerate(steps) if s.action == "SliceObject"]
+        assert cuts == list(range(1, len(cuts) + 1)), row.gt_plan  # right after the one knife pickup
+        assert steps[0] == Step("PickupObject", (steps[1].args[1],))
+        assert steps[len(cuts) + 1].action == "PutObject" and steps[len(cuts) + 1].args[0] == steps[0].args[0]
+        assert sum(s.action == "PickupObject" and s.args[0] in ("Knife", "ButterKnife") for s in steps) == 1
+        first = row.instruction.split(";")[0].split(".")[0].lower()
+        assert all(words(steps[i].args[0]) in first for i in cuts), row.instruction  # the lead names each whole
+        goal = tuple(GoalAtom.from_json(g) for g in row.goal)
+        assert run_in_semantics(domain, row.env_objects, steps, goal).success
