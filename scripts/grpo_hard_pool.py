@@ -10,7 +10,7 @@ import argparse
 import sys
 
 from compiler.atomic import write_file
-from graphthink.datasets.rows import read_rows
+from graphthink.datasets.rows import DatasetError, read_rows
 from graphthink.domain import load_domain, resource
 from graphthink.eval.planners import make_planner
 from graphthink.training.hard_pool import failed_rows
@@ -26,7 +26,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--max-horizon", type=int, default=13,
                     help="skip longer candidates: their plans outgrow GRPO's completion budget (default 13)")
     args = ap.parse_args(argv)
-    rows = [r for r in read_rows(args.candidates) if len(r.gt_plan) <= args.max_horizon]
+    try:
+        rows = [r for r in read_rows(args.candidates) if len(r.gt_plan) <= args.max_horizon]
+    except DatasetError as err:
+        print(f"grpo_hard_pool: error: {err}", file=sys.stderr)
+        return 2
+    if not rows:
+        print(f"grpo_hard_pool: error: {args.candidates}: no task of at most {args.max_horizon} subtasks",
+              file=sys.stderr)
+        return 2
     domain = load_domain(str(resource(rows[0].domain)))
     # the planner as shipped: state-aware decoding + verification
     planner = make_planner("llm", domain, model=args.model, state_aware=True, verify=True, threads=args.threads)
