@@ -25,7 +25,7 @@ from graphthink.datasets.generators import ALFRED, ALFRED_TYPES, Stats, _rng, sp
 from graphthink.datasets.rows import Row
 from graphthink.datasets.scene import scene
 from graphthink.datasets.tasks import TaskInstance, _base, gt_plan, plan_for_goal, sample_args
-from graphthink.datasets.text import render
+from graphthink.datasets.text import article, render, words
 from graphthink.datasets.world_check import run_in_semantics, world_supports
 from graphthink.domain import resource
 from graphthink.envs.alfred import AlfredWorld
@@ -221,8 +221,8 @@ def slice_first(units: Sequence[Unit], rng: random.Random) -> tuple[list[Step], 
             if sp is None or not sp[0] <= k < sp[1]]
     steps = [first.plan[i], *cuts, first.plan[j - 1], *rest]
     wholes = [c.args[0] for c in cuts]
-    said = ", ".join(render("{a x}", {"x": w}).lower() for w in wholes[:-1]) + " and " + \
-        render("{a x}", {"x": wholes[-1]}).lower()
+    named = [article(words(w)) for w in wholes]
+    said = ", ".join(named[:-1]) + " and " + named[-1]
     return steps, rng.choice(SLICE_FIRST_SAY).replace("{wholes}", said)
 
 
