@@ -26,6 +26,7 @@ class Scope:
     metaclass_decl: dict[str, ast.MetaclassDecl] = field(default_factory=dict)
     predicates: dict[str, ast.PredicateDecl] = field(default_factory=dict)
     init: list[ast.Literal] = field(default_factory=list)
+    init_declared: bool = False  # an 'init' line, if only 'init none' (the start state comes from the environment)
     exclusive: list[ast.ExclusiveDecl] = field(default_factory=list)
     subtasks: dict[str, ast.SubtaskDecl] = field(default_factory=dict)
     rules: list[ast.EdgeRule] = field(default_factory=list)
@@ -115,6 +116,7 @@ class Analyzer:
                 sc.predicates[decl.name] = decl
         elif isinstance(decl, ast.InitDecl):
             sc.init += decl.literals
+            sc.init_declared = True
         elif isinstance(decl, ast.ExclusiveDecl):
             sc.exclusive.append(decl)
         elif isinstance(decl, ast.SubtaskDecl):
@@ -447,12 +449,13 @@ class Analyzer:
             if s.name not in can_finish:
                 self.report("W702", f"subtask '{s.name}' cannot lead to completion of any task", decl.span,
                             expected="a path to a subtask that achieves a task goal", found="none")
-        if not sc.init and sc.domain is not None:
+        if not sc.init_declared and sc.domain is not None:
             n = len(domain.start_subtasks)
             self.report("W704", f"domain '{domain.name}' has no 'init': nothing is known to hold at the start, so "
                       f"{n} of {len(domain.subtasks)} subtasks are start nodes", sc.domain.span,
                       expected="an 'init' line with the facts that hold at the start", found="no 'init'",
-                      suggestion="add e.g. 'init hand_empty'")
+                      suggestion="add e.g. 'init hand_empty', or 'init none' if each task's start state comes "
+                                 "from the environment")
         for target in domain.translations:
             for s in domain.subtasks:
                 if s.name not in domain.translations[target]:

@@ -41,3 +41,13 @@ def test_the_ir_stores_its_start_set_and_checks_references(tmp_path):
     data["edges"][0]["target"] = "Teleport"
     with pytest.raises(ValidationError, match=r"undeclared subtask.*Teleport"):
         Domain.model_validate(data)
+
+
+def test_init_none_states_an_unknown_start_without_w704(tmp_path):
+    src = (BAD / "W704_no_init.gt").read_text()
+    stated = tmp_path / "init_none.gt"
+    stated.write_text(src.replace('predicate holding(x) "holds {x}"', 'init none\npredicate holding(x) "holds {x}"'))
+    domain, diags, _ = check_file(stated)
+    assert diags == [] and domain.init == () and domain.start_subtasks == ("Pick",)
+    _, diags, _ = check_file(BAD / "W704_no_init.gt")
+    assert [d.code for d in diags] == ["W704"] and "init none" in diags[0].suggestion

@@ -13,9 +13,9 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def test_virtualhome_compiles_without_diagnostics():
     domain, diags, _ = check_file(ROOT / "domains" / "virtualhome.gt")
-    # W704 (issue 11): the domain declares no 'init', so all of its subtasks are start nodes; the warning stays
-    # until the domain states its initial facts.
-    assert domain is not None and {d.code for d in diags} <= {"W704"}
+    # 'init none': the start state comes from the scene graph, so no W704 either
+    assert domain is not None and diags == []
+    assert domain.init == () and len(domain.start_subtasks) == len(domain.subtasks)
 
 
 def test_cross_domain_warns_only_about_virtualhome_only_nodes():
