@@ -8,6 +8,9 @@ from rich.markup import escape
 
 from graphthink.loop import Episode, SubtaskRecord, Trace
 
+# who made a replanning decision (Decision.source), as the trace says it; "budget" needs no name: its reason says it
+DECIDED_BY = {"rule": "rules", "llm": "model", "scripted": "script"}
+
 
 class TracePrinter:
     def __init__(self, console: Console, quiet: bool = False) -> None:
@@ -43,7 +46,8 @@ class TracePrinter:
         d = rec.decision
         if d is not None and (d["verdict"] != "keep" or d["source"] != "rule"):
             color = {"revise": "yellow", "keep": "green", "give_up": "red"}.get(d["verdict"], "white")
-            c.print(f"    [bold {color}]{d['verdict'].upper()}[/] [dim]by {d['source']}[/]: {escape(d['reason'])}")
+            who = "" if d["source"] == "budget" else f" [dim]({DECIDED_BY.get(d['source'], d['source'])})[/]"
+            c.print(f"    [bold {color}]{d['verdict'].upper().replace('_', ' ')}[/]{who}: {escape(d['reason'])}")
             for why in d["rejected"]:
                 c.print(f"      [dim]not used: {escape(why)}[/]")
             if d["verdict"] == "revise":
