@@ -10,12 +10,17 @@
 #   3. a second SFT stage from that adapter (configs/sft_planner_warm.yaml: lr 5e-4 cosine over 100 steps) on 2,000
 #      composed tasks whose chains may be said in one clause and whose treated objects may get two treatments
 #      (`dataset composed --fuse 0.5 --double 0.4`), beside 600 fresh train-split and 600 chained rows;
-#   4. optional GRPO with the task-graph rewards from the second stage's adapter (GRPO_STEPS=60;
-#      configs/grpo_planner.yaml) on those of 700 more composed tasks (at most 16 subtasks) that the second stage
-#      plans wrong (scripts/grpo_hard_pool.py: a prompt the planner already solves gives GRPO no gradient); the
-#      model card says which stage shipped;
-#   5. the adapter, its curves and training facts copied into models/graphthink-alfred-135m/.
-# About 70 + 30 min on an AMX CPU with 2 cores, about 2 h + 45 min on 2 AVX2 cores (+0.5-1 min per GRPO step).
+#   4. a third SFT stage from that adapter (the same config, 64 steps) on the 1,183 of 3,000 composed tasks that
+#      slice something, the slicing said in words (`dataset composed --slice 0.7 --cut-first 0.6`: "Cut a potato
+#      into slices, heat one of them ..."; at most 16 subtasks, scripts/select_rows.py), beside 400 of stage 2's
+#      rows and 300 of its train-split rows;
+#   5. optional GRPO with the task-graph rewards from the third stage's adapter (GRPO_STEPS=60;
+#      configs/grpo_planner.yaml) on those of 700 more composed tasks (at most 16 subtasks) that it plans wrong
+#      (scripts/grpo_hard_pool.py: a prompt the planner already solves gives GRPO no gradient); the model card
+#      says which stage shipped;
+#   6. the adapter, its curves and training facts copied into models/graphthink-alfred-135m/.
+# About 70 + 30 + 20 min on an AMX CPU with 2 cores, about 2 h + 45 + 30 min on 2 AVX2 cores (+0.5-1 min per GRPO
+# step).
 # Usage: bash scripts/train_planner.sh [RUNS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -44,7 +49,18 @@ mkdir -p "$D"
 [ -d "$RUNS/sft-warm/adapter" ] || $GT train --config configs/sft_planner_warm.yaml --max-steps 100 \
     --init-adapter "$RUNS/sft/adapter" --dataset $D/alfred_composed_fused.jsonl \
     --dataset $D/alfred_train_replay.jsonl --dataset $D/alfred_composed_chain_replay.jsonl --output "$RUNS/sft-warm"
-FINAL="$RUNS/sft-warm"
+[ -s $D/alfred_composed_slice_all.jsonl ] || $GT dataset composed --n 3000 --seed 21 --chain 0.6 --fuse 0.5 \
+    --double 0.4 --slice 0.7 --cut-first 0.6 --parts 2,3,2,3,1 --out $D/alfred_composed_slice_all.jsonl --quiet
+[ -s $D/alfred_composed_slice.jsonl ] || $PY scripts/select_rows.py $D/alfred_composed_slice_all.jsonl \
+    $D/alfred_composed_slice.jsonl --with-subtask SliceObject --max-horizon 16
+[ -s $D/replay_fused.jsonl ] || { head -n 400 $D/alfred_composed_fused.jsonl > $D/replay_fused.jsonl.part \
+    && mv $D/replay_fused.jsonl.part $D/replay_fused.jsonl; }
+[ -s $D/replay_train.jsonl ] || { head -n 300 $D/alfred_train_replay.jsonl > $D/replay_train.jsonl.part \
+    && mv $D/replay_train.jsonl.part $D/replay_train.jsonl; }
+[ -d "$RUNS/sft3/adapter" ] || $GT train --config configs/sft_planner_warm.yaml --max-steps 64 \
+    --init-adapter "$RUNS/sft-warm/adapter" --dataset $D/alfred_composed_slice.jsonl \
+    --dataset $D/replay_fused.jsonl --dataset $D/replay_train.jsonl --output "$RUNS/sft3"
+FINAL="$RUNS/sft3"
 if [ "$GRPO_STEPS" -gt 0 ]; then
   # candidates: 300 two-clause and 400 two-or-three-clause composed tasks; the pool is those the SFT planner fails
   [ -s $D/grpo_candidates2.jsonl ] || $GT dataset composed --n 300 --seed 12 --chain 0.6 --fuse 0.5 --double 0.4 \
@@ -52,12 +68,12 @@ if [ "$GRPO_STEPS" -gt 0 ]; then
   [ -s $D/grpo_candidates3.jsonl ] || $GT dataset composed --n 400 --seed 13 --chain 0.6 --fuse 0.5 --double 0.4 \
       --parts 2,3 --out $D/grpo_candidates3.jsonl --quiet
   [ -s $D/grpo_hard2.jsonl ] || $PY scripts/grpo_hard_pool.py $D/grpo_candidates2.jsonl $D/grpo_hard2.jsonl \
-      --model "$RUNS/sft-warm/adapter" --max-horizon 13
+      --model "$RUNS/sft3/adapter" --max-horizon 13
   [ -s $D/grpo_hard3.jsonl ] || $PY scripts/grpo_hard_pool.py $D/grpo_candidates3.jsonl $D/grpo_hard3.jsonl \
-      --model "$RUNS/sft-warm/adapter" --max-horizon 16
+      --model "$RUNS/sft3/adapter" --max-horizon 16
   [ -s $D/grpo_pool.jsonl ] || cat $D/grpo_hard3.jsonl $D/grpo_hard2.jsonl > $D/grpo_pool.jsonl
   [ -d "$RUNS/grpo/adapter" ] || $GT train --config configs/grpo_planner.yaml --max-steps "$GRPO_STEPS" \
-      --init-adapter "$RUNS/sft-warm/adapter" --dataset $D/grpo_pool.jsonl --output "$RUNS/grpo"
+      --init-adapter "$RUNS/sft3/adapter" --dataset $D/grpo_pool.jsonl --output "$RUNS/grpo"
   FINAL="$RUNS/grpo"
 fi
 DEST=models/graphthink-alfred-135m
@@ -65,5 +81,6 @@ mkdir -p "$DEST"
 cp "$FINAL"/adapter/adapter_config.json "$FINAL"/adapter/adapter_model.safetensors "$FINAL"/adapter/graphthink.json "$DEST"/
 cp "$RUNS"/sft/loss_curve.png "$DEST"/sft_loss_curve.png
 cp "$RUNS"/sft-warm/loss_curve.png "$DEST"/sft_warm_loss_curve.png
+cp "$RUNS"/sft3/loss_curve.png "$DEST"/sft3_loss_curve.png
 [ ! -f "$RUNS"/grpo/reward_curve.png ] || cp "$RUNS"/grpo/reward_curve.png "$DEST"/grpo_experiment_reward_curve.png
 echo "planner written to $DEST ($(du -h "$DEST"/adapter_model.safetensors | cut -f1) adapter)"
