@@ -296,7 +296,7 @@ class _Builder:
         return tuple(str(t) for t in params.children if t is not None)
 
     def init_decl(self, n: Tree) -> ast.InitDecl:
-        return ast.InitDecl(tuple(self.literals(n.children[0])), self.span(n))
+        return ast.InitDecl(tuple(self.literals(n)), self.span(n))  # `init none`: no literals
 
     def exclusive_decl(self, n: Tree) -> ast.ExclusiveDecl:
         *names, desc = n.children
