@@ -44,3 +44,10 @@ fused = [json.dumps(json.loads(line))
          for line in Path("runs/planner-v5/data/alfred_composed_fused.jsonl").read_text().splitlines()[400:475]]
 plain = [json.dumps(r) for r in train if not any(s.startswith("SliceObject") for s in r["gt_plan"])][:75]
 Path("runs/planner-v7/data/replay.jsonl").write_text("".join(line + "\n" for line in plain + fused))
+# the evaluation subsets: valid_unseen's FloorPlan3 tasks, and the long tasks whose scene's only knife is Knife
+vu = Path("data/generated/alfred_valid_unseen.jsonl").read_text().splitlines()
+long = Path("data/generated/long_horizon.jsonl").read_text().splitlines()
+Path("runs/planner-v7/data/vu_fp3.jsonl").write_text(
+    "".join(line + "\n" for line in vu if json.loads(line)["floor_plan"] == "FloorPlan3"))
+Path("runs/planner-v7/data/long_knife.jsonl").write_text(
+    "".join(line + "\n" for line in long if json.loads(line)["env_objects"].get("knife") == ["Knife"]))

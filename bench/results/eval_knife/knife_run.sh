@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
-# experiment: a fourth SFT stage on scenes that list only the knife the plan uses (FloorPlan3 has Knife only;
-# every train kitchen has ButterKnife + Knife, and the shipped planner fails all 22 + 30 slice tasks there)
+# experiment (eighth session, the run as it was): a fourth SFT stage on rows rewritten to slice with Knife
+# (bench/results/eval_knife/knife_rows.py); FloorPlan3 has Knife only, every train kitchen ButterKnife + Knife
 cd /work/main
 source .venv/bin/activate; export HF_HUB_OFFLINE=1
-
 
 D=runs/planner-v7/data
 nice -n -8 graphthink train --config configs/sft_planner_warm.yaml --max-steps 24 --init-adapter models/graphthink-alfred-135m \
