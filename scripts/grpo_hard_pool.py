@@ -9,8 +9,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from compiler.atomic import write_file
-from graphthink.datasets.rows import DatasetError, read_rows
+from compiler.atomic import OutputError, write_file
+from graphthink.datasets.rows import DatasetError, output_problem, read_rows
 from graphthink.domain import load_domain, resource
 from graphthink.eval.planners import make_planner
 from graphthink.training.hard_pool import failed_rows
@@ -26,6 +26,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--max-horizon", type=int, default=13,
                     help="skip longer candidates: their plans outgrow GRPO's completion budget (default 13)")
     args = ap.parse_args(argv)
+    problem = output_problem(args.out, args.candidates)
+    if problem is not None:
+        print(f"grpo_hard_pool: error: {problem}", file=sys.stderr)
+        return 2
     try:
         rows = [r for r in read_rows(args.candidates) if len(r.gt_plan) <= args.max_horizon]
     except DatasetError as err:
@@ -39,7 +43,11 @@ def main(argv: list[str] | None = None) -> int:
     # the planner as shipped: state-aware decoding + verification
     planner = make_planner("llm", domain, model=args.model, state_aware=True, verify=True, threads=args.threads)
     hard = [r.model_dump_json() for r in failed_rows(domain, rows, planner, args.batch_size)]
-    write_file(args.out, "".join(line + "\n" for line in hard))
+    try:
+        write_file(args.out, "".join(line + "\n" for line in hard))
+    except OutputError as err:
+        print(f"grpo_hard_pool: error: {err}", file=sys.stderr)
+        return 2
     print(f"{len(hard)} of {len(rows)} candidates failed: written to {args.out}")
     return 0
 

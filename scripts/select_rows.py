@@ -9,8 +9,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from compiler.atomic import write_file
-from graphthink.datasets.rows import DatasetError, read_rows
+from compiler.atomic import OutputError, write_file
+from graphthink.datasets.rows import DatasetError, output_problem, read_rows
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -20,6 +20,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--with-subtask", required=True, help="keep rows whose GT plan has a step of this subtask")
     ap.add_argument("--max-horizon", type=int, default=None, help="keep rows of at most this many subtasks")
     args = ap.parse_args(argv)
+    problem = output_problem(args.out, args.rows)
+    if problem is not None:
+        print(f"select_rows: error: {problem}", file=sys.stderr)
+        return 2
     try:
         rows = read_rows(args.rows)
     except DatasetError as err:
@@ -32,7 +36,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"select_rows: error: {args.rows}: no row uses {args.with_subtask!r} within the horizon; "
               f"its plans use: {', '.join(used) or 'no subtask'}", file=sys.stderr)
         return 2
-    write_file(args.out, "".join(r.model_dump_json() + "\n" for r in kept))
+    try:
+        write_file(args.out, "".join(r.model_dump_json() + "\n" for r in kept))
+    except OutputError as err:
+        print(f"select_rows: error: {err}", file=sys.stderr)
+        return 2
     print(f"{len(kept)} of {len(rows)} rows kept: written to {args.out}")
     return 0
 

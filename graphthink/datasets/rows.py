@@ -75,6 +75,15 @@ def write_rows(path: str | Path, rows: Iterable[Row]) -> int:
     return count
 
 
+def output_problem(out: str | Path, source: str | Path) -> str | None:
+    """Why rows read from `source` cannot be written to `out` (it is `source`, or a directory), or None."""
+    if Path(out).resolve() == Path(source).resolve():
+        return f"{out}: the output would replace the input; name another file"
+    if Path(out).is_dir():
+        return f"{out}: is a directory; name the output file"
+    return None
+
+
 def read_rows(path: str | Path) -> list[Row]:
     """Read a JSONL dataset; raises DatasetError naming the file and line of the first bad row."""
     path = Path(path)

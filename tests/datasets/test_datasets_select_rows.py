@@ -38,3 +38,13 @@ def test_no_matching_row_is_an_error_and_writes_nothing(select_rows, alfred_rows
     err = capsys.readouterr().err
     assert "no row uses 'Heat'" in err and "HeatObject" in err
     assert not out.exists()
+
+
+def test_an_output_over_the_input_or_onto_a_directory_is_refused(select_rows, alfred_rows, tmp_path, capsys):
+    src = tmp_path / "rows.jsonl"
+    original = "".join(json.dumps(r) + "\n" for r in alfred_rows["train"])
+    src.write_text(original)
+    assert select_rows([str(src), str(src), "--with-subtask", "HeatObject"]) == 2
+    assert "would replace the input" in capsys.readouterr().err and src.read_text() == original
+    assert select_rows([str(src), str(tmp_path), "--with-subtask", "HeatObject"]) == 2
+    assert "is a directory" in capsys.readouterr().err
