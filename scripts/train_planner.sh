@@ -10,15 +10,19 @@
 #   3. a second SFT stage from that adapter (configs/sft_planner_warm.yaml: lr 5e-4 cosine over 100 steps) on 2,000
 #      composed tasks whose chains may be said in one clause and whose treated objects may get two treatments
 #      (`dataset composed --fuse 0.5 --double 0.4`), beside 600 fresh train-split and 600 chained rows;
-#   4. a third SFT stage from that adapter (the same config, 64 steps) on the 1,183 of 3,000 composed tasks that
+#   4. a third SFT stage from that adapter (the same config, 64 steps) on the 1,147 of 3,000 composed tasks that
 #      slice something, the slicing said in words (`dataset composed --slice 0.7 --cut-first 0.6`: "Cut a potato
-#      into slices, heat one of them ..."; at most 16 subtasks, scripts/select_rows.py), beside 400 of stage 2's
-#      rows and 300 of its train-split rows;
+#      into slices, heat one of them ..."; at most 16 subtasks, scripts/select_rows.py), beside 400 rows of stage
+#      2's fused kind and 300 train-split rows;
 #   5. optional GRPO with the task-graph rewards from the third stage's adapter (GRPO_STEPS=60;
 #      configs/grpo_planner.yaml) on those of 700 more composed tasks (at most 16 subtasks) that it plans wrong
 #      (scripts/grpo_hard_pool.py: a prompt the planner already solves gives GRPO no gradient); the model card
 #      says which stage shipped;
 #   6. the adapter, its curves and training facts copied into models/graphthink-alfred-135m/.
+# Stages 1 and 2 were trained on data whose slicing always used the plan search's first knife (ButterKnife in
+# every train kitchen): their datasets say `--tools first` to regenerate it byte-identical. Stage 3's data and
+# GRPO's draw each row's knife among the scene's (`--tools drawn`, the default), so the planner slices with Knife
+# where it is the only knife.
 # About 70 + 30 + 20 min on an AMX CPU with 2 cores, about 2 h + 45 + 30 min on 2 AVX2 cores (+0.5-1 min per GRPO
 # step).
 # Usage: bash scripts/train_planner.sh [RUNS]
@@ -31,20 +35,20 @@ GRPO_STEPS=${GRPO_STEPS:-0}
 export HF_HUB_OFFLINE=1
 D=$RUNS/data
 mkdir -p "$D"
-[ -s $D/alfred_train.jsonl ] || $GT dataset alfred --split train --n 2400 --out $D/alfred_train.jsonl --quiet
-[ -s $D/alfred_composed.jsonl ] || $GT dataset composed --n 1200 --parts 2,3 --paraphrase 0 \
+[ -s $D/alfred_train.jsonl ] || $GT dataset alfred --split train --n 2400 --tools first --out $D/alfred_train.jsonl --quiet
+[ -s $D/alfred_composed.jsonl ] || $GT dataset composed --n 1200 --parts 2,3 --paraphrase 0 --tools first \
     --out $D/alfred_composed.jsonl --quiet
-[ -s $D/alfred_composed_v2.jsonl ] || $GT dataset composed --n 2000 --seed 1 --out $D/alfred_composed_v2.jsonl --quiet
-[ -s $D/alfred_composed_chain.jsonl ] || $GT dataset composed --n 2000 --seed 2 --chain 0.5 \
+[ -s $D/alfred_composed_v2.jsonl ] || $GT dataset composed --n 2000 --seed 1 --tools first --out $D/alfred_composed_v2.jsonl --quiet
+[ -s $D/alfred_composed_chain.jsonl ] || $GT dataset composed --n 2000 --seed 2 --chain 0.5 --tools first \
     --out $D/alfred_composed_chain.jsonl --quiet
 [ -d "$RUNS/sft/adapter" ] || $GT train --config configs/sft_planner.yaml --max-steps 300 \
     --dataset $D/alfred_train.jsonl --dataset $D/alfred_composed.jsonl --dataset $D/alfred_composed_v2.jsonl \
     --dataset $D/alfred_composed_chain.jsonl --output "$RUNS/sft"
 [ -s $D/alfred_composed_fused.jsonl ] || $GT dataset composed --n 2000 --seed 3 --chain 0.6 --fuse 0.5 --double 0.4 \
-    --parts 2,3,2,3,1 --out $D/alfred_composed_fused.jsonl --quiet
-[ -s $D/alfred_train_replay.jsonl ] || $GT dataset alfred --split train --n 600 --seed 1 \
+    --parts 2,3,2,3,1 --tools first --out $D/alfred_composed_fused.jsonl --quiet
+[ -s $D/alfred_train_replay.jsonl ] || $GT dataset alfred --split train --n 600 --seed 1 --tools first \
     --out $D/alfred_train_replay.jsonl --quiet
-[ -s $D/alfred_composed_chain_replay.jsonl ] || $GT dataset composed --n 600 --seed 4 --chain 0.5 \
+[ -s $D/alfred_composed_chain_replay.jsonl ] || $GT dataset composed --n 600 --seed 4 --chain 0.5 --tools first \
     --out $D/alfred_composed_chain_replay.jsonl --quiet
 [ -d "$RUNS/sft-warm/adapter" ] || $GT train --config configs/sft_planner_warm.yaml --max-steps 100 \
     --init-adapter "$RUNS/sft/adapter" --dataset $D/alfred_composed_fused.jsonl \
@@ -53,9 +57,12 @@ mkdir -p "$D"
     --double 0.4 --slice 0.7 --cut-first 0.6 --parts 2,3,2,3,1 --out $D/alfred_composed_slice_all.jsonl --quiet
 [ -s $D/alfred_composed_slice.jsonl ] || $PY scripts/select_rows.py $D/alfred_composed_slice_all.jsonl \
     $D/alfred_composed_slice.jsonl --with-subtask SliceObject --max-horizon 16
-[ -s $D/replay_fused.jsonl ] || { head -n 400 $D/alfred_composed_fused.jsonl > $D/replay_fused.jsonl.part \
+[ -s $D/stage3_fused.jsonl ] || $GT dataset composed --n 2000 --seed 3 --chain 0.6 --fuse 0.5 --double 0.4 \
+    --parts 2,3,2,3,1 --out $D/stage3_fused.jsonl --quiet
+[ -s $D/stage3_train.jsonl ] || $GT dataset alfred --split train --n 600 --seed 1 --out $D/stage3_train.jsonl --quiet
+[ -s $D/replay_fused.jsonl ] || { head -n 400 $D/stage3_fused.jsonl > $D/replay_fused.jsonl.part \
     && mv $D/replay_fused.jsonl.part $D/replay_fused.jsonl; }
-[ -s $D/replay_train.jsonl ] || { head -n 300 $D/alfred_train_replay.jsonl > $D/replay_train.jsonl.part \
+[ -s $D/replay_train.jsonl ] || { head -n 300 $D/stage3_train.jsonl > $D/replay_train.jsonl.part \
     && mv $D/replay_train.jsonl.part $D/replay_train.jsonl; }
 [ -d "$RUNS/sft3/adapter" ] || $GT train --config configs/sft_planner_warm.yaml --max-steps 64 \
     --init-adapter "$RUNS/sft-warm/adapter" --dataset $D/alfred_composed_slice.jsonl \

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import signal
 import sys
+from dataclasses import replace
 from pathlib import Path
 from types import FrameType
 
@@ -49,6 +50,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--cut-first", type=float, default=0.0,
                    help="composed: share of rows that cut all their slices first, said in a lead clause ('First cut "
                         "up a potato and an apple. Then ...'; default 0)")
+    p.add_argument("--tools", choices=("drawn", "first"), default="drawn",
+                   help="alfred, long, novel, composed: which of a scene's tools (its knives) a GT plan uses: one "
+                        "drawn per row (default), or always the plan search's first (ButterKnife in every train "
+                        "kitchen: the data of the shipped planner's first two stages)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
 
@@ -85,6 +90,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"graphthink dataset: error: --out {args.out}: is a directory; give a .jsonl file path", file=sys.stderr)
         return 2
     stats = Stats()
+    drawn = args.tools == "drawn"
     try:
         parts = tuple(int(x) for x in args.parts.split(","))
     except ValueError:
@@ -97,8 +103,8 @@ def run(args: argparse.Namespace) -> int:
     rows = generate_composed(n, args.seed, parts, progress=not args.quiet, stats=stats,
                              paraphrase=args.paraphrase, chain=args.chain, fuse=args.fuse,
                              double=args.double, slice_say=args.slice_say,
-                             cut_first=args.cut_first) if name == "composed" else \
-        generate(spec_for(name), n, args.seed, progress=not args.quiet, stats=stats)
+                             cut_first=args.cut_first, tools=drawn) if name == "composed" else \
+        generate(replace(spec_for(name), draw_tools=drawn), n, args.seed, progress=not args.quiet, stats=stats)
     try:
         count = write_rows(args.out, rows)
     except KeyboardInterrupt:  # Ctrl-C or SIGTERM: write_rows has removed its temporary file

@@ -24,7 +24,7 @@ from tqdm import tqdm
 from graphthink.datasets.generators import ALFRED, ALFRED_TYPES, Stats, _rng, split_floor_plans
 from graphthink.datasets.rows import Row
 from graphthink.datasets.scene import scene
-from graphthink.datasets.tasks import TaskInstance, _base, gt_plan, plan_for_goal, sample_args
+from graphthink.datasets.tasks import TaskInstance, _base, draw_tools, gt_plan, plan_for_goal, sample_args
 from graphthink.datasets.text import article, render, words
 from graphthink.datasets.world_check import run_in_semantics, world_supports
 from graphthink.domain import resource
@@ -292,11 +292,13 @@ def chain_unit(sc, counts, rng: random.Random, taken: set[str], stats: Stats, pa
 
 def compose_row(floor_plan: str, seed: int, k: int, rid: str, rng: random.Random, stats: Stats,
                 paraphrase: float = 0.5, chain: float = 0.0, fuse: float = 0.0, double: float = 0.0,
-                slice_say: float = 0.0, cut_first: float = 0.0) -> Row | None:
+                slice_say: float = 0.0, cut_first: float = 0.0, tools: bool = True) -> Row | None:
     """One composed row of `k` clauses in `floor_plan` (each a chain with probability `chain`; a treated
-    single clause gets two treatments with probability `double`), or None (reason counted) when it cannot be
-    built."""
+    single clause gets two treatments with probability `double`; with `tools`, the row's plans use one of the
+    scene's tools drawn for it), or None (reason counted) when it cannot be built."""
     sc = scene(str(resource(ALFRED)), floor_plan)
+    if tools:
+        sc = draw_tools(sc, _rng("tools", floor_plan, seed))
     world = AlfredWorld.from_floor_plan(floor_plan, seed)
     counts = world.counts()
     types = rng.sample(ALFRED_TYPES, k)
@@ -353,13 +355,14 @@ def compose_row(floor_plan: str, seed: int, k: int, rid: str, rng: random.Random
 def generate_composed(n: int, seed: int = 0, parts: tuple[int, ...] = (1, 2, 2, 3), progress: bool = True,
                       stats: Stats | None = None, max_tries: int = 40, paraphrase: float = 0.5,
                       chain: float = 0.0, fuse: float = 0.0, double: float = 0.0,
-                      slice_say: float = 0.0, cut_first: float = 0.0) -> Iterator[Row]:
+                      slice_say: float = 0.0, cut_first: float = 0.0, tools: bool = True) -> Iterator[Row]:
     """`n` rows on the train scenes with `parts` clauses in turn; each part is said in our own phrasing with
     probability `paraphrase`, else with its task's templates, each clause is a chain with probability `chain`
     (said in one clause with probability `fuse`), and a treated object gets two treatments with probability
     `double`; a clause whose object is a slice says the slicing with probability `slice_say`, and with
     probability `cut_first` a row with two or more slices cuts them all first, said in a lead clause (`slice_say`
-    is then off for the row); raises when fewer can be built."""
+    is then off for the row); with `tools` each row's plans use one of the scene's tools (knives) drawn for it,
+    else always the search's first; raises when fewer can be built."""
     stats = stats if stats is not None else Stats()
     rng = _rng("compose", seed)
     plans = split_floor_plans("train")
@@ -371,7 +374,7 @@ def generate_composed(n: int, seed: int = 0, parts: tuple[int, ...] = (1, 2, 2, 
             break
         row = compose_row(rng.choice(plans), SEED_BASE + seed * 100_000 + i, parts[produced % len(parts)],
                           f"composed-{produced:05d}", rng, stats, paraphrase, chain, fuse, double, slice_say,
-                          cut_first)
+                          cut_first, tools)
         if row is None:
             continue
         key = (row.floor_plan, tuple(row.gt_plan))

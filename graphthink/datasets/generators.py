@@ -12,7 +12,7 @@ from tqdm import tqdm
 
 from graphthink.datasets.rows import Row
 from graphthink.datasets.scene import scene
-from graphthink.datasets.tasks import TaskInstance, count_args, gt_plan, sample_args
+from graphthink.datasets.tasks import TaskInstance, count_args, draw_tools, gt_plan, sample_args
 from graphthink.datasets.world_check import run_in_semantics, run_in_world
 from graphthink.domain import load_domain, resource
 from graphthink.envs.alfred import AlfredWorld, classes, floor_plans
@@ -42,6 +42,7 @@ class Spec:
     floor_plans: tuple[str, ...]
     horizon: tuple[int, int] = (1, 64)
     world_check: bool = True
+    draw_tools: bool = True  # each row's GT plans use one of the scene's tools drawn for it (tasks.draw_tools)
 
 
 @dataclass
@@ -92,6 +93,8 @@ def make_row(spec: Spec, task_type: str, floor_plan: str, seed: int, rid: str, s
     already achieved in the initial world, or its plan fails."""
     domain_path = str(resource(spec.domain))
     sc = scene(domain_path, floor_plan)
+    if spec.draw_tools:
+        sc = draw_tools(sc, _rng("tools", floor_plan, seed))
     task = sc.domain.task_by_name[task_type]
     world = AlfredWorld.from_floor_plan(floor_plan, seed)
     rng = _rng(spec.name, rid, seed)

@@ -25,6 +25,7 @@ class Scene:
     env_objects: dict[str, list[str]]
     steps: tuple[GroundStep, ...]
     reachable: frozenset[tuple[str, ...]]
+    unused_tools: frozenset[str] = frozenset()  # tools a row's GT plans leave alone (see tasks.draw_tools)
 
 
 @lru_cache(maxsize=512)

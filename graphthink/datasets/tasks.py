@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import random
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from graphthink.datasets.scene import Scene
 from graphthink.datasets.text import render
@@ -133,14 +133,39 @@ def _consistent(task: TaskType, values: Mapping[str, str], sc: Scene, counts: Ma
     return True
 
 
+def tool_classes(sc: Scene) -> tuple[str, ...]:
+    """Meta-classes a subtask takes with a default, as a tool (`SliceObject(o: obj, k: knife = Knife)`); the
+    `spec` targets (`HeatObject(o, s: spec = Microwave)`) are the task's to name, not tools."""
+    return tuple(sorted({c for s in sc.domain.subtasks for p in s.params if p.default for c in p.classes} - {"spec"}))
+
+
+def draw_tools(sc: Scene, rng: random.Random) -> Scene:
+    """The scene with one tool per tool class drawn by `rng` among the scene's (a kitchen's Knife or its
+    ButterKnife): GT plans leave the others alone. Without it the search's tie-break takes the first every time,
+    and a planner trained on that data cannot use the other where it is the only one."""
+    unused: set[str] = set()
+    for cls in tool_classes(sc):
+        names = sc.env_objects.get(cls, [])
+        if len(names) > 1:
+            unused |= set(names) - {rng.choice(names)}
+    return replace(sc, unused_tools=frozenset(unused))
+
+
 def gt_plan(inst: TaskInstance, sc: Scene, max_depth: int = 16) -> list[Step] | None:
     """The shortest graph-valid plan over the scene's afforded steps (tidy first, unrestricted as fallback)."""
     return plan_for_goal(inst.goal(), sc, max_depth)
 
 
 def plan_for_goal(goal: Sequence[GoalAtom], sc: Scene, max_depth: int = 16) -> list[Step] | None:
-    """The shortest graph-valid plan reaching `goal` (tidy first, unrestricted as fallback)."""
-    for allowed in (tidy(goal), None):
+    """The shortest graph-valid plan reaching `goal` (tidy first, unrestricted as fallback) that leaves the
+    scene's unused tools alone unless the goal names them (and, failing that, one that uses them)."""
+    avoid = sc.unused_tools - goal_objects(goal)
+    filters: list = [tidy(goal), None]
+    if avoid:
+        def keep(allowed):
+            return lambda step: not avoid.intersection(step.args) and (allowed is None or allowed(step))
+        filters = [keep(f) for f in filters] + filters
+    for allowed in filters:
         problem = make_problem(sc.domain, sc.env_objects, goal, allowed=allowed, steps=sc.steps)
         res = astar_plan(problem, max_depth=max_depth)
         if res.plan is not None:
