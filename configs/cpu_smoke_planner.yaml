@@ -1,5 +1,5 @@
 # CI smoke of the planner's training recipe on CPU: GRPO from the shipped adapter (models/graphthink-alfred-135m),
-# compact prompt, one step of 4 plans sampled at temperature 1.5, so that the rewards vary.
+# compact prompt, one step of 4 plans sampled at temperature 1.5 on composed tasks, so that the rewards vary.
 stage: grpo
 model: null
 init_adapter: models/graphthink-alfred-135m
@@ -12,7 +12,7 @@ grpo:
   max_steps: 1
   per_device_train_batch_size: 4
   num_generations: 4
-  max_completion_length: 96
+  max_completion_length: 160   # a two-clause composed plan: up to ~140 tokens
   learning_rate: 1.0e-5
   temperature: 1.5   # the planner is confident on train rows: at 1.0 its 4 plans can all score alike
   beta: 0.0

@@ -1,5 +1,6 @@
 """The planner's training recipe on CPU, CI-sized: SFT learns (loss falls, the adapter loads into the planner)
-and GRPO from the shipped adapter sees learning signal (its sampled plans' rewards differ)."""
+and GRPO from the shipped adapter sees learning signal (its sampled plans' rewards differ) on composed tasks, as the
+recipe's GRPO pool is: on single train-split tasks the shipped planner's four plans can all be right."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import pytest
 
 from graphthink.cli import main
 from graphthink.datasets import generate, spec_for
+from graphthink.datasets.compose import generate_composed
 from graphthink.datasets.rows import write_rows
 from graphthink.models import PLANNER_DIR
 
@@ -45,12 +47,20 @@ def test_sft_smoke_learns_and_loads(tmp_path, train_rows):
     assert default_strategy(str(out / "adapter")) == "compact"
 
 
+@pytest.fixture(scope="module")
+def composed_rows(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("data") / "composed.jsonl"
+    write_rows(path, generate_composed(4, seed=7, parts=(2,), progress=False, chain=0.6, fuse=0.5, double=0.4,
+                                       slice_say=0.7))
+    return path
+
+
 @pytest.mark.slow
 @pytest.mark.skipif(not (PLANNER_DIR / "adapter_config.json").is_file(), reason="no trained planner in models/")
-def test_grpo_smoke_from_the_planner_has_reward_variance(tmp_path, train_rows, monkeypatch):
+def test_grpo_smoke_from_the_planner_has_reward_variance(tmp_path, composed_rows, monkeypatch):
     monkeypatch.chdir(ROOT)
     out = tmp_path / "grpo"
-    assert main(["train", "--config", "configs/cpu_smoke_planner.yaml", "--dataset", str(train_rows),
+    assert main(["train", "--config", "configs/cpu_smoke_planner.yaml", "--dataset", str(composed_rows),
                  "--output", str(out)]) == 0
     logged = [r for r in map(json.loads, (out / "metrics.jsonl").read_text().splitlines()) if "reward" in r]
     assert logged and logged[0]["reward_std"] > 0  # GRPO's advantages are non-zero: there is something to learn
