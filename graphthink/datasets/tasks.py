@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import random
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 
 from graphthink.datasets.scene import Scene
@@ -151,6 +151,11 @@ def draw_tools(sc: Scene, rng: random.Random) -> Scene:
     return replace(sc, unused_tools=frozenset(unused))
 
 
+def _leaving(avoid: frozenset[str], allowed: Callable[[Step], bool] | None) -> Callable[[Step], bool]:
+    """`allowed` (None: every step) without the steps that touch an object of `avoid`."""
+    return lambda step: not avoid.intersection(step.args) and (allowed is None or allowed(step))
+
+
 def gt_plan(inst: TaskInstance, sc: Scene, max_depth: int = 16) -> list[Step] | None:
     """The shortest graph-valid plan over the scene's afforded steps (tidy first, unrestricted as fallback)."""
     return plan_for_goal(inst.goal(), sc, max_depth)
@@ -160,11 +165,9 @@ def plan_for_goal(goal: Sequence[GoalAtom], sc: Scene, max_depth: int = 16) -> l
     """The shortest graph-valid plan reaching `goal` (tidy first, unrestricted as fallback) that leaves the
     scene's unused tools alone unless the goal names them (and, failing that, one that uses them)."""
     avoid = sc.unused_tools - goal_objects(goal)
-    filters: list = [tidy(goal), None]
+    filters = [tidy(goal), None]
     if avoid:
-        def keep(allowed):
-            return lambda step: not avoid.intersection(step.args) and (allowed is None or allowed(step))
-        filters = [keep(f) for f in filters] + filters
+        filters = [_leaving(avoid, f) for f in filters] + filters
     for allowed in filters:
         problem = make_problem(sc.domain, sc.env_objects, goal, allowed=allowed, steps=sc.steps)
         res = astar_plan(problem, max_depth=max_depth)
