@@ -15,6 +15,10 @@ MAX_COMPLETION_CHARS = 20_000
 _XML = re.compile(r"^\s*<think>(?P<think>.*?)</think>\s*<answer>(?P<answer>.*?)</answer>\s*$", re.DOTALL)
 _ANSWER = re.compile(r"<answer>(?P<answer>.*?)</answer>", re.DOTALL)
 _STEP = re.compile(r"^\s*(?P<action>[A-Za-z_]\w*)\s*\((?P<args>[^()]*)\)\s*$")
+_CUT_LIST = re.compile(r'<answer>\s*\{\s*"high_level"\s*:\s*\[(?P<items>[^\]]*)\Z', re.DOTALL)
+_QUOTED = re.compile(r'"([^"\\]*)"')
+LOOP_COPIES = 3  # a block written this many times in a row is a loop
+LOOP_BLOCK = 6  # the longest block looked for
 
 
 @dataclass(frozen=True)
@@ -125,6 +129,42 @@ def completion_text(completion: str | list | dict) -> str:
     if isinstance(completion, list):
         return "".join(str(m.get("content", "")) if isinstance(m, dict) else str(m) for m in completion)
     return str(completion)
+
+
+def loop_start(steps: tuple[Step, ...] | list[Step], copies: int = LOOP_COPIES,
+               longest: int = LOOP_BLOCK) -> tuple[int, int] | None:
+    """(i, L) of the first loop: the smallest i such that a block steps[i:i+L] (L <= `longest`) is written
+    `copies` times in a row from i; None when the steps hold no such loop."""
+    for i in range(len(steps)):
+        for size in range(1, longest + 1):
+            if i + copies * size > len(steps):
+                break
+            block = steps[i:i + size]
+            if all(steps[i + k * size:i + (k + 1) * size] == block for k in range(1, copies)):
+                return i, size
+    return None
+
+
+def looping_cuts(text: str) -> list[tuple[Step, ...]]:
+    """For a completion cut off by the token budget inside its plan list while looping (a block of steps written
+    LOOP_COPIES times in a row or more), the plans that end the loop after its first pass: the steps before the
+    loop and one to L of its steps (where a pass starts is not written down: the plan's last step may be the
+    loop's first). Empty for any other text. The complete quoted steps before the cut are read, up to the first
+    one that does not parse."""
+    m = _CUT_LIST.search(completion_text(text))
+    if m is None:
+        return []
+    steps: list[Step] = []
+    for item in _QUOTED.findall(m.group("items")):
+        step = Step.parse(item)
+        if step is None:
+            break
+        steps.append(step)
+    loop = loop_start(steps)
+    if loop is None:
+        return []
+    i, size = loop
+    return [tuple(steps[:i + k]) for k in range(1, size + 1)]
 
 
 def format_answer(steps: list[Step] | tuple[Step, ...], think: str = "") -> str:

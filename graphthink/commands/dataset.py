@@ -50,7 +50,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--cut-first", type=float, default=0.0,
                    help="composed: share of rows that cut all their slices first, said in a lead clause ('First cut "
                         "up a potato and an apple. Then ...'; default 0)")
-    p.add_argument("--tools", choices=("drawn", "first"), default="drawn",
+    p.add_argument("--tools", choices=("drawn", "first"), default=None,
                    help="alfred, long, novel, composed: which of a scene's tools (its knives) a GT plan uses: one "
                         "drawn per row (default), or always the plan search's first (ButterKnife in every train "
                         "kitchen: the data of the shipped planner's first two stages)")
@@ -63,12 +63,35 @@ def _interrupt(signum: int, frame: FrameType | None) -> None:
     raise KeyboardInterrupt
 
 
+COMPOSED_ONLY = {"parts": "1,2,2,3", "paraphrase": 0.5, "chain": 0.0, "fuse": 0.0, "double": 0.0,
+                 "slice_say": 0.0, "cut_first": 0.0}
+FLAGS = {"slice_say": "--slice", "cut_first": "--cut-first"}
+
+
+def _misplaced(args: argparse.Namespace) -> str | None:
+    """The first option given that the dataset kind ignores (composed-only options elsewhere, --tools for
+    virtualhome, --no-augment outside virtualhome), as the user wrote it."""
+    if args.kind != "composed":
+        for name, default in COMPOSED_ONLY.items():
+            if getattr(args, name) != default:
+                return FLAGS.get(name, f"--{name}")
+    if args.kind == "virtualhome" and args.tools is not None:
+        return "--tools"
+    if args.kind != "virtualhome" and args.no_augment:
+        return "--no-augment"
+    return None
+
+
 def run(args: argparse.Namespace) -> int:
     from graphthink.datasets.compose import generate_composed
     from graphthink.datasets.generators import DEFAULT_N, Stats, generate, spec_for
     from graphthink.datasets.rows import write_rows
 
     signal.signal(signal.SIGTERM, _interrupt)  # as Ctrl-C: the partial temporary file is removed
+    misplaced = _misplaced(args)
+    if misplaced:
+        print(f"graphthink dataset: error: {misplaced} does not apply to '{args.kind}'; drop it", file=sys.stderr)
+        return 2
     if args.kind == "virtualhome":
         return _virtualhome(args)
     if args.domain is not None:
@@ -90,7 +113,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"graphthink dataset: error: --out {args.out}: is a directory; give a .jsonl file path", file=sys.stderr)
         return 2
     stats = Stats()
-    drawn = args.tools == "drawn"
+    drawn = args.tools != "first"
     try:
         parts = tuple(int(x) for x in args.parts.split(","))
     except ValueError:

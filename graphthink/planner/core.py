@@ -1,9 +1,10 @@
 """The planner: prompt -> generate (optionally graph-constrained) -> parse -> verify -> feedback -> correct.
 
-`Planner.plan(instruction, env_objects) -> PlanResult`. With verification on, a plan that fails node-, edge- or
-state-level verification is sent back with the verifier's feedback; at most `max_iterations` generations in all
-(3 by default, as in the paper). The first attempt is kept too (`first`), so one run measures the planner with
-and without verification.
+`Planner.plan(instruction, env_objects) -> PlanResult`. An output cut off by the token budget while the model
+loops (a block of steps written again and again) is closed after the loop's first pass. With verification on, a
+plan that fails node-, edge- or state-level verification is sent back with the verifier's feedback; at most
+`max_iterations` generations in all (3 by default, as in the paper). The first attempt is kept too (`first`), so
+one run measures the planner with and without verification.
 """
 
 from __future__ import annotations
@@ -12,11 +13,11 @@ import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
-from graphthink.plan import Step, parse_completion
+from graphthink.plan import Step, format_answer, looping_cuts, parse_completion
 from graphthink.planner.backends import Backend
 from graphthink.planner.constraint import PlanConstraint, StateAwareSteps
 from graphthink.planner.prompting import Example, PromptBuilder
-from graphthink.planner.verify import Level, PlanError, Verification, verify_completion
+from graphthink.planner.verify import Level, PlanError, Verification, verify_completion, verify_steps
 from gtdomain.decoding import plan_grammar
 from gtdomain.ir import Domain
 
@@ -90,6 +91,22 @@ class Planner:
         oracle = StateAwareSteps(self.domain, env_objects, extra_state) if self.state_aware else None
         return PlanConstraint(self.grammar(env_objects), oracle)
 
+    def _close_loop(self, output: str, env_objects: Mapping[str, Iterable[str]],
+                    extra_state: Sequence[tuple[str, ...]]) -> str:
+        """An output cut off while looping, closed after the loop's first pass (plan.looping_cuts), at the cut
+        that verifies, then the one that leaves nothing held (a `holding` atom of the domain), then the longest;
+        any other output as it is."""
+        cuts = looping_cuts(output)
+        if not cuts:
+            return output
+
+        def rank(steps: tuple[Step, ...]) -> tuple[bool, bool, int]:
+            v = verify_steps(self.domain, steps, env_objects, extra_state)
+            held = v.trace is not None and any(atom[0] == "holding" for atom, _ in v.trace.final.atoms)
+            return v.valid, not held, len(steps)
+
+        return format_answer(max(cuts, key=rank))
+
     def plan(self, instruction: str, env_objects: Mapping[str, Iterable[str]],
              extra_state: Iterable[tuple[str, ...]] = ()) -> PlanResult:
         return self.plan_many([(instruction, env_objects)], extra_state=extra_state)[0]
@@ -116,6 +133,7 @@ class Planner:
                 dt = (time.perf_counter() - t1) / len(group)
                 for i, output in zip(group, outputs, strict=True):
                     output = output if isinstance(output, str) else str(output)
+                    output = self._close_loop(output, envs[i], extra)
                     t2 = time.perf_counter()
                     ver = verify_completion(self.domain, parse_completion(output), envs[i], extra)
                     took = dt + time.perf_counter() - t2

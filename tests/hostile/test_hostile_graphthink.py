@@ -123,6 +123,10 @@ CASES = [
     Case("dataset-n-0", ("dataset", "alfred", "--n", "0", "--out", "x.jsonl"), 2, "--n 0: must be at least 1"),
     Case("dataset-out-directory", ("dataset", "alfred", "--n", "1", "--out", "domains"), 2, "is a directory"),
     Case("dataset-bad-kind", ("dataset", "mars", "--out", "x.jsonl"), 2, "invalid choice"),
+    Case("dataset-composed-option-elsewhere", ("dataset", "alfred", "--chain", "0.5", "--out", "x.jsonl"), 2,
+         "--chain does not apply to 'alfred'; drop it"),
+    Case("dataset-tools-virtualhome", ("dataset", "virtualhome", "--tools", "first", "--out", "x.jsonl"), 2,
+         "--tools does not apply to 'virtualhome'; drop it"),
     # train
     Case("train-missing-config", ("train", "--dataset", "d.jsonl", "--config", "nope.yaml", "--output", "o"), 1,
          "config not found: nope.yaml"),

@@ -6,6 +6,7 @@ import json
 
 import pytest
 
+from graphthink.plan import Step
 from graphthink.planner import Planner, ScriptedBackend
 
 ENV = {"obj": ["Apple", "Knife"], "rec": ["CounterTop", "Microwave"], "mov": ["Bowl"], "spec": ["Microwave"]}
@@ -55,3 +56,30 @@ def test_constrained_planner_passes_the_grammar_to_the_backend(alfred_domain):
     data = result.to_json()
     assert set(data) == {"plan", "valid", "errors", "iterations", "seconds"}
     json.dumps(data)
+
+
+LOOPING = ('<think></think><answer>{"high_level": ["PickupObject(Apple)", "HeatObject(Apple)", '
+           '"PutObject(Apple, CounterTop)", "PickupObject(Apple)", "PutObject(Apple, CounterTop)", '
+           '"PickupObject(Apple)", "PutObject(Apple, CounterTop)", "PickupObject(Apple)", "PutObject(Apple, Coun')
+
+
+def test_output_cut_off_while_looping_is_closed_after_the_first_pass(alfred_domain):
+    backend = ScriptedBackend([LOOPING, GOOD])
+    result = Planner(alfred_domain, backend).plan("Put a hot apple on the counter.", ENV)
+    assert result.iterations == 1 and result.valid
+    assert [s.text() for s in result.plan] == ["PickupObject(Apple)", "HeatObject(Apple)",
+                                               "PutObject(Apple, CounterTop)"]
+
+
+def test_only_a_cut_off_loop_is_closed():
+    from graphthink.plan import loop_start, looping_cuts
+
+    assert looping_cuts(GOOD) == []  # a closed answer is left as it is
+    assert looping_cuts(GOOD[:120]) == []  # cut off, no loop: still a parsing error
+    twice = LOOPING.split('"PickupObject(Apple)", "PutObject(Apple, Coun')[0]
+    assert looping_cuts(twice[:-2] + "]") == []  # the list is closed
+    steps = [Step.parse(s) for s in ["A(x)", "B(x)", "B(x)", "C(x)", "C(x)", "C(x)"]]
+    assert loop_start(steps) == (3, 1)  # the first block written three times in a row: C(x), from index 3
+    assert loop_start(steps[:5]) is None
+    cuts = looping_cuts(LOOPING)  # the loop (PutObject, PickupObject) starts at index 2: two places to cut
+    assert [len(c) for c in cuts] == [3, 4]
