@@ -13,6 +13,12 @@ from types import FrameType
 NAMES = ("alfred", "long", "novel", "composed", "virtualhome")
 
 
+# composed-only options and their defaults (the parser's and _misplaced's one source)
+COMPOSED_ONLY = {"parts": "1,2,2,3", "paraphrase": 0.5, "chain": 0.0, "fuse": 0.0, "double": 0.0,
+                 "slice_say": 0.0, "cut_first": 0.0}
+FLAGS = {"slice_say": "--slice", "cut_first": "--cut-first"}
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("dataset", help="generate a task dataset (ALFRED splits, long-horizon, novel tasks)",
                        description=__doc__)
@@ -32,22 +38,23 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--n", type=int, default=None, help="number of tasks (default: 3500 / 820 / 821, long 1396, "
                    "novel 400)")
     p.add_argument("--seed", type=int, default=0, help="generation seed (same seed, same file)")
-    p.add_argument("--parts", default="1,2,2,3", help="composed: parts per task, in turn (default 1,2,2,3)")
-    p.add_argument("--paraphrase", type=float, default=0.5,
+    p.add_argument("--parts", default=COMPOSED_ONLY["parts"],
+                   help="composed: parts per task, in turn (default 1,2,2,3)")
+    p.add_argument("--paraphrase", type=float, default=COMPOSED_ONLY["paraphrase"],
                    help="composed: share of parts said in our own phrasing (default 0.5)")
-    p.add_argument("--chain", type=float, default=0.0,
+    p.add_argument("--chain", type=float, default=COMPOSED_ONLY["chain"],
                    help="composed: share of clauses that chain two types on one object (an object put in a "
                         "container, then the container moved; default 0)")
-    p.add_argument("--fuse", type=float, default=0.0,
+    p.add_argument("--fuse", type=float, default=COMPOSED_ONLY["fuse"],
                    help="composed: share of chains said in one clause ('Bring a warm egg in a bowl to the table'; "
                         "default 0)")
-    p.add_argument("--double", type=float, default=0.0,
+    p.add_argument("--double", type=float, default=COMPOSED_ONLY["double"],
                    help="composed: share of treated objects given two treatments (cleaned and heated, or cleaned "
                         "and cooled; default 0)")
-    p.add_argument("--slice", type=float, default=0.0, dest="slice_say",
+    p.add_argument("--slice", type=float, default=COMPOSED_ONLY["slice_say"], dest="slice_say",
                    help="composed: share of clauses on a slice that say the slicing ('Cut a potato into slices, "
                         "heat one of them and put it on the plate'; default 0)")
-    p.add_argument("--cut-first", type=float, default=0.0,
+    p.add_argument("--cut-first", type=float, default=COMPOSED_ONLY["cut_first"],
                    help="composed: share of rows that cut all their slices first, said in a lead clause ('First cut "
                         "up a potato and an apple. Then ...'; default 0)")
     p.add_argument("--tools", choices=("drawn", "first"), default=None,
@@ -61,11 +68,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _interrupt(signum: int, frame: FrameType | None) -> None:
     signal.signal(signal.SIGTERM, signal.SIG_IGN)  # one interrupt: the clean-up is not interrupted again
     raise KeyboardInterrupt
-
-
-COMPOSED_ONLY = {"parts": "1,2,2,3", "paraphrase": 0.5, "chain": 0.0, "fuse": 0.0, "double": 0.0,
-                 "slice_say": 0.0, "cut_first": 0.0}
-FLAGS = {"slice_say": "--slice", "cut_first": "--cut-first"}
 
 
 def _misplaced(args: argparse.Namespace) -> str | None:
