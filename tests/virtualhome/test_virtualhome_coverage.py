@@ -43,6 +43,18 @@ def test_a_repeated_pickup_takes_the_same_cup_and_a_repeated_delivery_another_pl
     assert len({line for line in j.script if line.startswith("[GRAB] <plate>")}) == 2 and j.success
 
 
+def test_a_repeated_observing_step_keeps_its_instance_and_a_repeated_switch_takes_another(vh, tasks):
+    email = tasks["407_1"]  # the trained planner's plan: Type and LookAt twice, the scene has two of each
+    plan = ["Walk(home_office)", "Sit(chair)", "SwitchOn(computer)", "Type(keyboard)", "LookAt(computer)",
+            "LookAt(computer)", "Type(keyboard)"]
+    j = judge(vh, email, [Step.parse(s) for s in plan])
+    assert j.executable and j.success, (j.error, j.message)
+    assert len({line for line in j.script if line.startswith("[TYPE]")}) == 1
+    assert len({line for line in j.script if line.startswith("[LOOKAT]")}) == 1
+    j = judge(vh, email, [Step.parse("SwitchOn(light)"), Step.parse("SwitchOn(light)")])  # the lights are on
+    assert len({line for line in j.script if line.startswith("[WALK] <light>")}) == 2
+
+
 def test_every_test_task_gt_plan_abstracts_and_executes(vh):
     _, test = split(load_tasks())
     assert len(test) == 105

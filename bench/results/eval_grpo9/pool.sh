@@ -24,8 +24,8 @@ for name, part in (("cand", cand), ("cand2", more)):
     with open(f"runs/grpo9/data/{name}.jsonl", "w") as f:
         f.writelines(json.dumps(r) + "\n" for r in part)
 PY
-python scripts/grpo_hard_pool.py $D/cand.jsonl $D/hard.jsonl --max-horizon 13
-python scripts/grpo_hard_pool.py $D/cand2.jsonl $D/hard2.jsonl --max-horizon 13
+.venv/bin/python scripts/grpo_hard_pool.py $D/cand.jsonl $D/hard.jsonl --max-horizon 13
+.venv/bin/python scripts/grpo_hard_pool.py $D/cand2.jsonl $D/hard2.jsonl --max-horizon 13
 cat $D/hard.jsonl $D/hard2.jsonl > $D/pool.jsonl
 $GT train --config configs/grpo_planner.yaml --init-adapter models/graphthink-alfred-135m --dataset $D/pool.jsonl \
     --output runs/grpo9/grpo

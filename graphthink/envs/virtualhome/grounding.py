@@ -7,8 +7,9 @@ instance is chosen per class when the step is executed, from what the scene and 
 program's ids): one in the agent's hands (one not in its hands when the step grabs it); for a grab, the
 instance the plan last put down (`PickUp(cup); Put(cup, sink); PickUp(cup)` takes the same cup again) unless
 the plan's next placement of that class puts it where that instance already lies (`Put(plate, dishwasher)`
-twice: two plates); then one the same subtask has not taken yet (`SwitchOn(light)` twice: two lights); then one
-in the agent's room; then the lowest id.
+twice: two plates); then one the same subtask has not taken yet (`SwitchOn(light)` twice: two lights) -- unless
+the subtask only observes or works its object (`OBSERVING`: `Type(keyboard)` twice types on the same keyboard
+again); then one in the agent's room; then the lowest id.
 """
 
 from __future__ import annotations
@@ -80,6 +81,7 @@ class Grounder:
         self._char_room = self._room_of.get(char)
         self.plan = tuple(plan)  # the whole plan being grounded (what a repeated grab means depends on it)
         self.used: dict[str, set[int]] = {}  # subtask -> instances it already took as its first argument
+        self.last: dict[str, int] = {}  # subtask -> the instance it took last as its first argument
         self.released: dict[str, tuple[int, str]] = {}  # plan name -> (instance last put down, where)
 
     def moved(self, graph: Mapping) -> None:
@@ -124,6 +126,9 @@ class Grounder:
 
 
 PLACING = ("PUTBACK", "PUTIN")
+# VirtualHome script actions that leave their object's state as it was: a subtask made of these alone, repeated
+# on a class, means the instance it took last (looking at the computer again), not another one
+OBSERVING = frozenset({"WALK", "RUN", "FIND", "TURNTO", "LOOKAT", "WATCH", "POINTAT", "TOUCH", "TYPE", "READ"})
 
 
 def _translated(domain: Domain, step: Step):
@@ -161,6 +166,7 @@ def expand(domain: Domain, step: Step, index: int, grounder: Grounder,
     grabbed = {s.args[0].ground(values) for s in tr.steps if s.action == "GRAB" and s.args}
     first = binding.values[binding.subtask.params[0].name] if binding.subtask.params else None
     used = grounder.used.setdefault(step.action, set())
+    observing = all(s.action in OBSERVING for s in tr.steps)
     cache: dict[str, Obj] = {}
     lines = []
     for s in tr.steps:
@@ -169,14 +175,19 @@ def expand(domain: Domain, step: Step, index: int, grounder: Grounder,
             name = term.ground(values)
             if name not in cache:
                 # a repeated step on the same class means another instance (SwitchOn(light) twice: two lights),
-                # except a grab of what the plan put down (Grounder.regrab)
+                # except a grab of what the plan put down (Grounder.regrab) or a step that only observes or
+                # works its object (the instance it took last)
                 again = grounder.regrab(domain, name, index) if name in grabbed else None
+                if observing and name == first:
+                    again = grounder.last.get(step.action)
                 cache[name] = grounder.resolve(name, held, grab=name in grabbed, again=again,
-                                               used=frozenset(used) if name == first else frozenset())
+                                               used=frozenset(used) if name == first and not observing
+                                               else frozenset())
             objs.append(cache[name])
         lines.append(Line(s.action, tuple(objs), index))
         if s.action in PLACING and len(s.args) == 2:
             grounder.released[s.args[0].ground(values)] = (objs[0].id, s.args[1].ground(values))
     if first is not None and first in cache:
         used.add(cache[first].id)
+        grounder.last[step.action] = cache[first].id
     return lines
