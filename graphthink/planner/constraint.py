@@ -14,19 +14,19 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from itertools import product
 
-from graphthink.plan import Step
+from graphthink.plan import LOOP_BLOCK, Step
 from graphthink.semantics import Atom, State, apply, bind, class_members, initial_state, unmet
 from gtdomain.ir import Domain
 
 NextSteps = Callable[[tuple[str, ...]], frozenset[str]]
 PLAN_OPEN = '{"high_level": ['
 # The guard against the loops an undertrained model falls into ("PickUp(cup)", "Put(cup, sink)", ... to the token
-# limit): a block of up to MAX_BLOCK steps may occur MAX_REPEATS times in a row, and one step MAX_OCCURRENCES times
-# in a plan, not more. No GT plan of the generated ALFRED rows (train, composed, long-horizon: a step at most 3
-# times) or of the VirtualHome test split (3 times) breaks them; of the VirtualHome train split, one program
-# switches a light on four times in a row and one has a step five times (each with its reordered variant).
+# limit): a block of up to LOOP_BLOCK steps (the longest loop graphthink.plan looks for) may occur MAX_REPEATS
+# times in a row, and one step MAX_OCCURRENCES times in a plan, not more. No GT plan of the generated ALFRED rows
+# (train, composed, long-horizon: a step at most 3 times) or of the VirtualHome test split (3 times) breaks them;
+# of the VirtualHome train split, one program switches a light on four times in a row and one has a step five
+# times (each with its reordered variant).
 MAX_REPEATS = 3
-MAX_BLOCK = 6
 MAX_OCCURRENCES = 4
 
 
@@ -96,7 +96,7 @@ class StateAwareSteps:
         return self._next[prefix]
 
 
-def looping_steps(prefix: tuple[str, ...], repeats: int = MAX_REPEATS, longest: int = MAX_BLOCK,
+def looping_steps(prefix: tuple[str, ...], repeats: int = MAX_REPEATS, longest: int = LOOP_BLOCK,
                   occurrences: int = MAX_OCCURRENCES) -> set[str]:
     """The steps that would end `prefix` with a block of steps repeated more than `repeats` times in a row (for
     each block length L, the step that continues an L-periodic tail of (repeats + 1) * L - 1 steps), and the steps
