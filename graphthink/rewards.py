@@ -20,6 +20,10 @@ TRL reward callables. Definitions of the corner cases (documented in docs/traini
   arguments match anything; an empty plan covers nothing, and a row without known critical steps has no
   coverage stage (only the exact match scores). Critical steps come from the row's `critical` column, else
   from the task type's critical subtasks instantiated on the row's GT plan.
+- R_inst mode `goal` (ours, not the paper's): where the row carries its goal, a plan that reaches it in the
+  type-level semantics from the row's env_objects (graphthink.simulate) scores as the exact match does (1.0).
+  The GT plan is one of several right plans (which knife, where it is put down): without this, a group's
+  advantages reward whichever right plan happens to make the GT's arbitrary choices.
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ from typing import Any
 
 from graphthink.plan import _ANSWER, _XML, MAX_COMPLETION_CHARS, Step, _step_from, completion_text
 from graphthink.semantics import canonical
+from graphthink.simulate import GoalAtom, simulate
 from gtdomain.ir import Domain
 from gtdomain.rewards import reward_spec
 
@@ -39,7 +44,7 @@ _SCAN = json.JSONDecoder().scan_once  # the C scanner behind json.loads, without
 _JSON_WS = " \t\n\r"
 
 COMPONENTS = ("fmt", "node", "edge", "inst")
-INST_MODES = ("two_stage", "critical_only", "gt_only")
+INST_MODES = ("two_stage", "critical_only", "gt_only", "goal")
 
 # One entry per row of the paper's GRPO ablation table (tab:ablation_grpo).
 ABLATIONS: dict[str, dict[str, Any]] = {
@@ -89,11 +94,11 @@ class _Plan:
 class _EnvView:
     """env_objects as sets, with a memo of (param classes, name) -> (class, name, valid)."""
 
-    __slots__ = ("_members", "memo", "nodes", "present", "sets", "source")
+    __slots__ = ("_members", "env", "memo", "nodes", "present", "sets", "source")
 
     def __init__(self, source: Any, members: Mapping[str, frozenset[str]]):
         self.source = source
-        env = json.loads(source) if isinstance(source, str) else (source or {})
+        self.env = env = json.loads(source) if isinstance(source, str) else (source or {})
         self.sets = {c: frozenset(v or ()) for c, v in env.items()}
         self.present = frozenset().union(*self.sets.values())  # a listed Mug is heatable though listed as mov
         self.memo: dict[tuple[tuple[str, ...], str], tuple[str, str, bool]] = {}
@@ -128,14 +133,16 @@ class _EnvView:
 
 
 class _Target:
-    """A row's GT plan (canonical) and critical patterns."""
+    """A row's GT plan (canonical), critical patterns and goal (R_inst mode `goal`)."""
 
-    __slots__ = ("crit", "gt", "inst")
+    __slots__ = ("crit", "goal", "gt", "inst")
 
-    def __init__(self, gt: tuple, crit: tuple[tuple[str, tuple[tuple[int, str], ...], int], ...]):
+    def __init__(self, gt: tuple, crit: tuple[tuple[str, tuple[tuple[int, str], ...], int], ...],
+                 goal: tuple[GoalAtom, ...] = ()):
         self.gt = gt
         self.crit = crit
-        self.inst: dict[tuple, float] = {}  # plan -> R_inst for this row
+        self.goal = goal
+        self.inst: dict[tuple, float] = {}  # (plan, env) -> R_inst for this row
 
 
 class RewardScorer:
@@ -217,14 +224,15 @@ class RewardScorer:
             out.append((crit["subtask"], args))
         return tuple(out)
 
-    def _target(self, gt_plan: Any, critical: Any, task_type: str | None) -> _Target:
+    def _target(self, gt_plan: Any, critical: Any, task_type: str | None, goal: Any = None) -> _Target:
         gt_items = tuple(gt_plan or ())
         crit_items = None if critical is None else tuple(critical)
+        goal_key = goal if goal is None or type(goal) is str else json.dumps(goal, sort_keys=True)
         try:
-            key = (gt_items, crit_items, task_type)
+            key = (gt_items, crit_items, task_type, goal_key)
             hash(key)
         except TypeError:
-            key = (json.dumps(gt_items), json.dumps(crit_items), task_type)
+            key = (json.dumps(gt_items), json.dumps(crit_items), task_type, goal_key)
         target = self._targets.get(key)
         if target is None:
             if len(self._targets) > 65_536:
@@ -239,17 +247,18 @@ class RewardScorer:
                     if s is not None:
                         crit.append((s.action, tuple(None if a in ("_", "*") else a for a in s.args)))
                 crit = tuple(crit)
+            atoms = () if goal_key is None else tuple(GoalAtom.from_json(g) for g in json.loads(goal_key))
             target = self._targets[key] = _Target(gt, tuple(
                 (action, tuple((i + 1, a) for i, a in enumerate(args) if a is not None),
                  max((i + 1 for i, a in enumerate(args) if a is not None), default=0))
-                for action, args in crit))
+                for action, args in crit), atoms)
         return target
 
     # ------------------------------------------------------------ hot loop
 
     def score_one(self, completion: Any, env: Any, gt_plan: Any, critical: Any = None,
-                  task_type: str | None = None) -> Rewards:
-        return Rewards(*self._score(completion, self._env(env), self._target(gt_plan, critical, task_type)))
+                  task_type: str | None = None, goal: Any = None) -> Rewards:
+        return Rewards(*self._score(completion, self._env(env), self._target(gt_plan, critical, task_type, goal)))
 
     def _score(self, completion: Any, view: _EnvView, target: _Target) -> tuple[float, float, float, float]:
         text = completion if type(completion) is str else completion_text(completion)
@@ -298,11 +307,12 @@ class RewardScorer:
             node = view.node_reward(plan.objects)
             if key is not None:
                 view.nodes[key] = node
-        inst = target.inst.get(key) if key is not None else None
+        memo_key = (key, view.source if type(view.source) is str else id(view)) if key is not None else None
+        inst = target.inst.get(memo_key) if memo_key is not None else None
         if inst is None:
-            inst = self._inst(plan, target)
-            if key is not None:
-                target.inst[key] = inst
+            inst = self._inst(plan, target, view)
+            if memo_key is not None:
+                target.inst[memo_key] = inst
         return fmt, node, plan.edge, inst
 
     def _plan(self, items: list) -> _Plan:
@@ -325,11 +335,16 @@ class RewardScorer:
         objects = tuple(dict.fromkeys(k for info in infos for k in info.objects))
         return _Plan(tuple(infos), tuple(info.canon for info in infos), objects, edge)
 
-    def _inst(self, plan: _Plan, target: _Target) -> float:
-        """R_inst: exact GT match (1.0) or coverage of every critical step (0.5); ablation modes."""
+    def _inst(self, plan: _Plan, target: _Target, view: _EnvView) -> float:
+        """R_inst: exact GT match (1.0) or coverage of every critical step (0.5); ablation modes; `goal`: a plan
+        reaching the row's goal counts as the exact match."""
         mode = self.inst_mode
         if mode != "critical_only" and plan.canon == target.gt:
             return 1.0
+        if mode == "goal" and target.goal and all(i.node != _BAD for i in plan.infos):
+            steps = [Step(i.canon[0], tuple(i.canon[1:])) for i in plan.infos]
+            if simulate(self.domain, view.env, steps, target.goal).success:
+                return 1.0
         if mode == "gt_only" or not self._covers(plan.infos, target.crit):
             return 0.0
         return 1.0 if mode == "critical_only" else 0.5
@@ -353,21 +368,22 @@ class RewardScorer:
         return True
 
     def score_batch(self, completions: Sequence[Any], env_objects: Sequence[Any], gt_plan: Sequence[Any],
-                    critical: Sequence[Any] | None = None,
-                    task_type: Sequence[Any] | None = None) -> list[tuple[float, float, float, float]]:
+                    critical: Sequence[Any] | None = None, task_type: Sequence[Any] | None = None,
+                    goal: Sequence[Any] | None = None) -> list[tuple[float, float, float, float]]:
         """The four components for each completion; memoised on the identity of the batch (TRL calls each
         reward function with the same lists, so the batch is parsed once)."""
         memo = self._memo
         if memo is not None and memo[0] is completions and memo[1] is env_objects and memo[2] is gt_plan \
-                and memo[3] is critical and memo[4] is task_type:
-            return memo[5]
+                and memo[3] is critical and memo[4] is task_type and memo[5] is goal:
+            return memo[6]
         n = len(completions)
         crit = critical if critical is not None else [None] * n
         types = task_type if task_type is not None else [None] * n
+        goals = goal if goal is not None else [None] * n
         env_of, target_of, score = self._env, self._target, self._score
-        out = [score(c, env_of(e), target_of(g, k, t))
-               for c, e, g, k, t in zip(completions, env_objects, gt_plan, crit, types, strict=True)]
-        self._memo = (completions, env_objects, gt_plan, critical, task_type, out)
+        out = [score(c, env_of(e), target_of(g, k, t, o))
+               for c, e, g, k, t, o in zip(completions, env_objects, gt_plan, crit, types, goals, strict=True)]
+        self._memo = (completions, env_objects, gt_plan, critical, task_type, goal, out)
         return out
 
     def totals(self, completions: Sequence[Any], env_objects: Sequence[Any], gt_plan: Sequence[Any],
@@ -389,14 +405,14 @@ class RewardFunction:
     def __call__(self, prompts: Sequence[Any] | None = None, completions: Sequence[Any] = (),
                  env_objects: Sequence[Any] | None = None, gt_plan: Sequence[Any] | None = None,
                  critical: Sequence[Any] | None = None, task_type: Sequence[Any] | None = None,
-                 **kwargs: Any) -> list[float]:
+                 goal: Sequence[Any] | None = None, **kwargs: Any) -> list[float]:
         n = len(completions)
         if env_objects is None:
             raise ValueError(f"{self.__name__}: the dataset needs an 'env_objects' column")
         if gt_plan is None:
             gt_plan = [()] * n
         i = self.index
-        return [s[i] for s in self.scorer.score_batch(completions, env_objects, gt_plan, critical, task_type)]
+        return [s[i] for s in self.scorer.score_batch(completions, env_objects, gt_plan, critical, task_type, goal)]
 
     def __repr__(self) -> str:
         return f"<reward {self.__name__} ({self.scorer.inst_mode})>"
@@ -414,17 +430,19 @@ def ablation_settings(ablation: str | None) -> dict[str, Any]:
 
 
 def reward_functions(domain: Domain, ablation: str | None = None, completion_prefix: str = "",
-                     stop_text: str = "") -> dict[str, Callable[..., list[float]]]:
+                     stop_text: str = "", inst_mode: str | None = None) -> dict[str, Callable[..., list[float]]]:
     """The TRL reward functions of an ablation row, by name (r_fmt, r_node, r_edge, r_inst); TRL sums them.
     `completion_prefix`: answer text the prompt already contains (an assistant prefill such as "<think>"),
     put back in front of each completion before scoring. `stop_text`: score each completion up to its first
-    occurrence (the planner's generation stops at "</answer>"; TRL's generate cannot stop on a string)."""
+    occurrence (the planner's generation stops at "</answer>"; TRL's generate cannot stop on a string).
+    `inst_mode` overrides the ablation row's R_inst mode (INST_MODES)."""
     settings = ablation_settings(ablation)
-    scorer = RewardScorer(domain, inst_mode=settings["inst"], prefix=completion_prefix, stop=stop_text)
+    scorer = RewardScorer(domain, inst_mode=inst_mode or settings["inst"], prefix=completion_prefix, stop=stop_text)
     return {f"r_{c}": RewardFunction(scorer, c) for c in COMPONENTS if c not in settings["drop"]}
 
 
 def score(domain: Domain, completion: Any, env_objects: Mapping[str, Sequence[str]], gt_plan: Sequence[Any],
-          critical: Sequence[Any] | None = None, task_type: str | None = None, inst_mode: str = "two_stage") -> Rewards:
+          critical: Sequence[Any] | None = None, task_type: str | None = None, inst_mode: str = "two_stage",
+          goal: Sequence[Any] | None = None) -> Rewards:
     """All four rewards of one completion (convenience; batch scoring goes through RewardScorer)."""
-    return RewardScorer(domain, inst_mode).score_one(completion, env_objects, gt_plan, critical, task_type)
+    return RewardScorer(domain, inst_mode).score_one(completion, env_objects, gt_plan, critical, task_type, goal)

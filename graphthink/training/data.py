@@ -1,7 +1,7 @@
 """Training rows (the datasets' JSONL schema) and the GRPO prompt dataset built from them.
 
 A row needs `instruction`, `env_objects` (meta-class -> type names) and `gt_plan` (step texts); `critical`,
-`task_type` and `id` are used when present (the columns reach the reward functions by name).
+`task_type`, `goal` and `id` are used when present (the columns reach the reward functions by name).
 """
 
 from __future__ import annotations
@@ -90,8 +90,10 @@ def grpo_dataset(domain: Domain, rows: list[dict[str, Any]], strategy: str = "ta
         rec["gt_plan"] = _step_texts(row["gt_plan"])
         rec["critical"] = _step_texts(row["critical"]) if row.get("critical") is not None else None
         rec["task_type"] = row.get("task_type")
+        rec["goal"] = json.dumps(row["goal"], sort_keys=True) if row.get("goal") else None  # R_inst mode `goal`
         records.append(rec)
-    if all(r["critical"] is None for r in records):
-        for r in records:
-            del r["critical"]
+    for column in ("critical", "goal"):
+        if all(r[column] is None for r in records):
+            for r in records:
+                del r[column]
     return Dataset.from_list(records)

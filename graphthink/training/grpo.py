@@ -149,7 +149,7 @@ def train(domain: Domain, dataset: str | Path | list[dict[str, Any]], config: Tr
     train_ds = grpo_dataset(domain, rows, strategy, config.one_shot, config.max_rows, config.seed, tokenizer,
                             config.assistant_prefix)
     funcs = reward_functions(domain, config.ablation, completion_prefix=config.assistant_prefix,
-                             stop_text=config.stop_text)
+                             stop_text=config.stop_text, inst_mode=config.inst_mode)
     model = AutoModelForCausalLM.from_pretrained(model_dir, dtype=_dtype(config.dtype))
 
     peft_config = None

@@ -252,3 +252,34 @@ def test_total_is_the_sum(domain):
     got = r(domain, answer(["PickupObject(Potato)", "HeatObject(Potato)", "PutObject(Potato, Banana)"]))
     assert got == Rewards(1.0, pytest.approx(3 / 4), 1.0, 0.0)
     assert got.total == pytest.approx(1 + 3 / 4 + 1 + 0)
+
+
+# ---------------------------------------------------------------- R_inst mode `goal`
+
+SLICE_ENV = {"obj": ["ButterKnife", "Knife", "Tomato", "TomatoSliced"], "rec": ["CounterTop", "DiningTable",
+             "SinkBasin"], "mov": [], "spec": ["SinkBasin"]}
+SLICE_GT = ["PickupObject(ButterKnife)", "SliceObject(Tomato, ButterKnife)", "PutObject(ButterKnife, SinkBasin)",
+            "PickupObject(TomatoSliced)", "PutObject(TomatoSliced, DiningTable)"]
+SLICE_CRIT = ["PutObject(TomatoSliced, DiningTable)"]
+SLICE_GOAL = [{"predicate": "in", "args": ["TomatoSliced", "DiningTable"], "count": 1, "positive": True}]
+
+
+@pytest.mark.parametrize(("plan", "two_stage", "goal"), [
+    (SLICE_GT, 1.0, 1.0),
+    # another knife, put down elsewhere: as right as the GT plan
+    (["PickupObject(Knife)", "SliceObject(Tomato, Knife)", "PutObject(Knife, CounterTop)",
+      "PickupObject(TomatoSliced)", "PutObject(TomatoSliced, DiningTable)"], 0.5, 1.0),
+    # covers the critical step without slicing first: the slice does not exist, the goal is not reached
+    (["PickupObject(TomatoSliced)", "PutObject(TomatoSliced, DiningTable)"], 0.5, 0.5),
+    (["PickupObject(Tomato)", "PutObject(Tomato, DiningTable)"], 0.0, 0.0),
+])
+def test_goal_mode_counts_a_plan_that_reaches_the_goal_as_the_exact_match(domain, plan, two_stage, goal):
+    for mode, inst in (("two_stage", two_stage), ("goal", goal)):
+        got = score(domain, answer(plan), SLICE_ENV, SLICE_GT, SLICE_CRIT, "composed", mode, goal=SLICE_GOAL)
+        assert got.inst == inst, mode
+
+
+def test_goal_mode_without_a_goal_is_the_two_stage_reward(domain):
+    other = ["GotoLocation(Cabinet)", *GT]
+    assert r(domain, answer(other), mode="goal").inst == r(domain, answer(other)).inst == 0.5
+    assert r(domain, answer(GT), mode="goal").inst == 1.0

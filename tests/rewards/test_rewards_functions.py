@@ -73,6 +73,24 @@ def test_inst_ablations_change_the_inst_function(domain):
     assert reward_functions(domain, "gt_only")["r_inst"](prompts=["p"], completions=covered, **kw) == [0.0]
 
 
+def test_goal_mode_reads_the_dataset_goal_column(domain):
+    """`inst_mode="goal"` through the TRL path: grpo_dataset writes the rows' goals as a column, and a plan that
+    reaches the goal other than the GT plan scores 1.0 (0.5 without the mode)."""
+    from graphthink.training.data import grpo_dataset
+
+    goal = [{"predicate": "hot", "args": ["Potato"], "count": 1, "positive": True},
+            {"predicate": "in", "args": ["Potato", "CounterTop"], "count": 1, "positive": True}]
+    row = {"instruction": "Heat a potato and put it on the counter.", "env_objects": ENV, "gt_plan": GT,
+           "critical": ["HeatObject(Potato, _)", "PutObject(Potato, CounterTop)"], "goal": goal}
+    ds = grpo_dataset(domain, [row], strategy="compact")
+    assert json.loads(ds[0]["goal"]) == goal
+    other = [_answer(["PickupObject(Potato)", "HeatObject(Potato, Microwave)", "PutObject(Potato, CounterTop)",
+                      "PickupObject(Potato)", "PutObject(Potato, CounterTop)"])]
+    kw = {k: [ds[0][k]] for k in ("env_objects", "gt_plan", "critical", "goal")}
+    assert reward_functions(domain, inst_mode="goal")["r_inst"](prompts=["p"], completions=other, **kw) == [1.0]
+    assert reward_functions(domain)["r_inst"](prompts=["p"], completions=other, **kw) == [0.5]
+
+
 def test_trl_signature_batch_and_conversational(domain):
     """TRL passes prompts, completions, completion_ids, every dataset column and its own extras as keywords."""
     funcs = reward_functions(domain)

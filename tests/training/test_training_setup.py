@@ -94,12 +94,12 @@ def test_prompts_carry_the_graph_unless_ablated(domain, rows):
 def test_grpo_dataset_columns_reach_the_rewards(domain, rows):
     ds = grpo_dataset(domain, rows["train"], max_rows=5, seed=1)
     assert len(ds) == 5
-    assert set(ds.column_names) == {"prompt", "env_objects", "gt_plan", "critical", "task_type"}
+    assert set(ds.column_names) == {"prompt", "env_objects", "gt_plan", "critical", "task_type", "goal"}
     first = ds[0]
     assert first["prompt"][0]["role"] == "user"
     src = next(r for r in rows["train"] if r["instruction"] in first["prompt"][0]["content"]
                and r["gt_plan"] == first["gt_plan"])
-    assert json.loads(first["env_objects"]) == src["env_objects"]
+    assert json.loads(first["env_objects"]) == src["env_objects"] and json.loads(first["goal"]) == src["goal"]
     scorer = RewardScorer(domain)
     answer = format_answer([Step.parse(s) for s in first["gt_plan"]])
     assert scorer.totals([answer], [first["env_objects"]], [first["gt_plan"]], [first["critical"]],
