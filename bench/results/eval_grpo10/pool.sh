@@ -41,27 +41,30 @@ POOL=".venv/bin/python scripts/grpo_hard_pool.py"
 cat $D/hard.jsonl $D/one_session.jsonl > $D/pool.jsonl
 # the dev check: how many dev rows each adapter plans wrong (the shipped planner first)
 [ -f out/grpo10/dev-0.jsonl ] || $POOL $D/dev.jsonl out/grpo10/dev-0.jsonl
-# first run: the paper's two-stage R_inst (GT match 1.0, critical coverage 0.5), 20 steps, then the dev check
-if [ ! -f out/grpo10/dev-20-two_stage.jsonl ]; then
-  $GT train --config bench/results/eval_grpo10/grpo.yaml --init-adapter models/graphthink-alfred-135m \
-      --dataset $D/pool.jsonl --output runs/grpo10/grpo-two_stage --stop-after 20
-  rm -rf runs/grpo10/adapter-two_stage-20 && cp -r runs/grpo10/grpo-two_stage/adapter runs/grpo10/adapter-two_stage-20
-  $POOL $D/dev.jsonl out/grpo10/dev-20-two_stage.jsonl --model runs/grpo10/adapter-two_stage-20
-fi
-# second run: R_inst mode `goal` (a plan reaching the row's goal scores 1.0 too), 20-step chunks, a dev check each
+# GRPO from the shipped adapter; after each chunk the adapter is checked on the dev set
+# chunk CONFIG NAME STEP: train runs/grpo10/grpo-NAME up to STEP, copy its adapter, count the dev failures
+chunk() {
+  local cfg=$1 name=$2 step=$3 resume=""
+  [ -f out/grpo10/dev-$step-$name.jsonl ] && return 0
+  [ "$step" = 20 ] || resume="--resume"
+  $GT train --config bench/results/eval_grpo10/$cfg.yaml --init-adapter models/graphthink-alfred-135m \
+      --dataset $D/pool.jsonl --output runs/grpo10/grpo-$name --stop-after $step $resume
+  rm -rf runs/grpo10/adapter-$name-$step && cp -r runs/grpo10/grpo-$name/adapter runs/grpo10/adapter-$name-$step
+  $POOL $D/dev.jsonl out/grpo10/dev-$step-$name.jsonl --model runs/grpo10/adapter-$name-$step
+}
+# 1. the paper's two-stage R_inst (GT match 1.0, critical coverage 0.5), configs/grpo_planner.yaml's settings
+chunk grpo two_stage 20
+# 2. R_inst mode `goal` (a plan reaching the row's goal scores 1.0 too)
+chunk grpo_goal goal 20
+# 3. mode `goal`, advantages not scaled by the group's std, half the learning rate; on while the dev set holds
 for step in 20 40 60; do
-  [ -f out/grpo10/dev-$step.jsonl ] && continue
-  if [ $step = 20 ]; then R=""; else R="--resume"; fi
-  $GT train --config bench/results/eval_grpo10/grpo_goal.yaml --init-adapter models/graphthink-alfred-135m \
-      --dataset $D/pool.jsonl --output runs/grpo10/grpo --stop-after $step $R
-  rm -rf runs/grpo10/adapter-$step && cp -r runs/grpo10/grpo/adapter runs/grpo10/adapter-$step
-  $POOL $D/dev.jsonl out/grpo10/dev-$step.jsonl --model runs/grpo10/adapter-$step
-  [ -f runs/grpo10/STOP ] && break   # touch it to end after this chunk
+  chunk grpo_flat flat $step
+  [ "$(wc -l < out/grpo10/dev-$step-flat.jsonl)" -le "$(wc -l < out/grpo10/dev-0.jsonl)" ] || break
 done
-# the adapter with the fewest dev failures (the earliest of equals), on the tenth session's before/after rows
-best=$(for f in out/grpo10/dev-[0-9]*.jsonl; do s=${f##*dev-}; echo "$(wc -l < $f) ${s%.jsonl}"; done | grep -v ' 0$' \
+# the third run's adapter with the fewest dev failures (the earliest of equals), on the tenth session's rows
+best=$(for f in out/grpo10/dev-*-flat.jsonl; do s=${f#out/grpo10/dev-}; echo "$(wc -l < $f) ${s%-flat.jsonl}"; done \
        | sort -n -k1,1 -k2,2 | head -1 | cut -d' ' -f2)
 echo "best dev checkpoint: step $best"
 E="eval --planner llm --state-aware --batch-size 48 --threads 2 --quiet"
-$GT $E --model runs/grpo10/adapter-$best --dataset data/generated/long_horizon.jsonl --n 192 --report out/grpo10/after-long192
-$GT $E --model runs/grpo10/adapter-$best --dataset data/generated/long_two_slices.jsonl --report out/grpo10/after-two
+$GT $E --model runs/grpo10/adapter-flat-$best --dataset data/generated/long_horizon.jsonl --n 192 --report out/grpo10/after-long192
+$GT $E --model runs/grpo10/adapter-flat-$best --dataset data/generated/long_two_slices.jsonl --report out/grpo10/after-two
