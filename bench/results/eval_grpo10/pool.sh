@@ -61,10 +61,23 @@ for step in 20 40 60; do
   chunk grpo_flat flat $step
   [ "$(wc -l < out/grpo10/dev-$step-flat.jsonl)" -le "$(wc -l < out/grpo10/dev-0.jsonl)" ] || break
 done
-# the third run's adapter with the fewest dev failures (the earliest of equals), on the tenth session's rows
-best=$(for f in out/grpo10/dev-*-flat.jsonl; do s=${f#out/grpo10/dev-}; echo "$(wc -l < $f) ${s%-flat.jsonl}"; done \
-       | sort -n -k1,1 -k2,2 | head -1 | cut -d' ' -f2)
-echo "best dev checkpoint: step $best"
+# the long set's rows of the tenth session's before/after (its "before" reports: bench/results/eval_grpo9), with
+# the 20-step adapters of runs 2 and 3 (run 2: fewest two-session dev failures; run 3: fewest dev failures)
+[ -f data/generated/long_horizon.jsonl ] || $GT dataset long --out data/generated/long_horizon.jsonl --quiet
+[ -f data/generated/long_two_slices.jsonl ] || .venv/bin/python -c "
+import json
+rows = [json.loads(l) for l in open('data/generated/long_horizon.jsonl')][192:]
+two = [r for r in rows if sum(s.startswith('SliceObject') for s in r['gt_plan']) >= 2][:120]
+open('data/generated/long_two_slices.jsonl', 'w').writelines(json.dumps(r) + '\n' for r in two)"
 E="eval --planner llm --state-aware --batch-size 48 --threads 2 --quiet"
-$GT $E --model runs/grpo10/adapter-flat-$best --dataset data/generated/long_horizon.jsonl --n 192 --report out/grpo10/after-long192
-$GT $E --model runs/grpo10/adapter-flat-$best --dataset data/generated/long_two_slices.jsonl --report out/grpo10/after-two
+for name in goal flat; do
+  $GT $E --model runs/grpo10/adapter-$name-20 --dataset data/generated/long_two_slices.jsonl --report out/grpo10/after-$name-two
+  $GT $E --model runs/grpo10/adapter-$name-20 --dataset data/generated/long_horizon.jsonl --n 192 \
+      --report out/grpo10/after-$name-long192
+done
+# reward curves of the three runs
+.venv/bin/python -c "
+from graphthink.training.metrics import plot_rewards
+for name, label in (('two_stage', 'two-stage R_inst'), ('goal', 'R_inst mode goal'), ('flat', 'goal, unscaled, lr 5e-5')):
+    plot_rewards(f'runs/grpo10/grpo-{name}/metrics.jsonl', f'bench/results/eval_grpo10/reward_curve_{name}.png',
+                 title=f'GRPO, balanced pool ({label})')"
