@@ -62,8 +62,11 @@ for step in 20 40 60; do
   [ "$(wc -l < out/grpo10/dev-$step-flat.jsonl)" -le "$(wc -l < out/grpo10/dev-0.jsonl)" ] || break
 done
 # the long set's rows of the tenth session's before/after (its "before" reports: bench/results/eval_grpo9), with
-# the 20-step adapters of runs 2 and 3 (run 2: fewest two-session dev failures; run 3: fewest dev failures)
+# the 20-step adapters of runs 2 and 3 (run 2: fewest two-session dev failures; run 3: fewest dev failures), and
+# both on the full valid_unseen set
 [ -f data/generated/long_horizon.jsonl ] || $GT dataset long --out data/generated/long_horizon.jsonl --quiet
+[ -f data/generated/alfred_valid_unseen.jsonl ] || $GT dataset alfred --split valid_unseen \
+    --out data/generated/alfred_valid_unseen.jsonl --quiet
 [ -f data/generated/long_two_slices.jsonl ] || .venv/bin/python -c "
 import json
 rows = [json.loads(l) for l in open('data/generated/long_horizon.jsonl')][192:]
@@ -74,6 +77,8 @@ for name in goal flat; do
   $GT $E --model runs/grpo10/adapter-$name-20 --dataset data/generated/long_two_slices.jsonl --report out/grpo10/after-$name-two
   $GT $E --model runs/grpo10/adapter-$name-20 --dataset data/generated/long_horizon.jsonl --n 192 \
       --report out/grpo10/after-$name-long192
+  $GT $E --model runs/grpo10/adapter-$name-20 --dataset data/generated/alfred_valid_unseen.jsonl \
+      --report out/grpo10/after-$name-VU
 done
 # reward curves of the three runs
 .venv/bin/python -c "
