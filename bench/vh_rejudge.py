@@ -11,6 +11,7 @@ import json
 import sys
 from pathlib import Path
 
+from compiler.atomic import OutputError
 from graphthink.datasets.virtualhome import load_tasks
 from graphthink.domain import load_domain, resource
 from graphthink.eval.judge import judge
@@ -33,17 +34,27 @@ def main(argv: list[str] | None = None) -> int:
     domain = load_domain(str(resource(args.domain)))
     tasks = {t.id: t for t in load_tasks()}
     results, changed = {}, []
-    for name, variant in recorded.items():
-        out = []
-        for old in variant["judgements"]:
-            steps = [s for s in map(Step.parse, old["plan"]) if s is not None]
-            err = old["message"] if old["error"] == "parsing" else ""
-            new = judge(domain, tasks[old["id"]], steps, old["seconds"], error=err)
-            if new.success != old["success"]:
-                changed.append(f"{name}: {old['id']} {old['success']} -> {new.success}")
-            out.append(new)
-        results[name] = out
-    write_virtualhome_report(Path(args.out), results)
+    try:
+        for name, variant in recorded.items():
+            out = []
+            for old in variant["judgements"]:
+                steps = [s for s in map(Step.parse, old["plan"]) if s is not None]
+                err = old["message"] if old["error"] == "parsing" else ""
+                new = judge(domain, tasks[old["id"]], steps, old["seconds"], error=err)
+                if new.success != old["success"]:
+                    changed.append(f"{name}: {old['id']} {old['success']} -> {new.success}")
+                out.append(new)
+            results[name] = out
+    except (KeyError, TypeError, AttributeError) as err:
+        print(f"vh_rejudge: error: {path}: not a `graphthink eval --env virtualhome` report of these tasks "
+              f"({err.__class__.__name__}: {err}); make one with `graphthink eval --env virtualhome --report DIR`",
+              file=sys.stderr)
+        return 2
+    try:
+        write_virtualhome_report(Path(args.out), results)
+    except OutputError as err:
+        print(f"vh_rejudge: error: {err}", file=sys.stderr)
+        return 2
     print("\n".join(changed) or "no judgement changed")
     return 0
 

@@ -142,7 +142,7 @@ class _Target:
         self.gt = gt
         self.crit = crit
         self.goal = goal
-        self.inst: dict[tuple, float] = {}  # (plan, env) -> R_inst for this row
+        self.inst: dict[tuple, float] = {}  # plan (mode goal: plan, env) -> R_inst for this row
 
 
 class RewardScorer:
@@ -307,7 +307,9 @@ class RewardScorer:
             node = view.node_reward(plan.objects)
             if key is not None:
                 view.nodes[key] = node
-        memo_key = (key, view.source if type(view.source) is str else id(view)) if key is not None else None
+        # R_inst depends on the scene only in mode `goal` (the goal is simulated there)
+        memo_key = key if key is None or self.inst_mode != "goal" else \
+            (key, view.source if type(view.source) is str else id(view))
         inst = target.inst.get(memo_key) if memo_key is not None else None
         if inst is None:
             inst = self._inst(plan, target, view)
