@@ -1,4 +1,5 @@
-"""scripts/select_rows.py keeps the rows that use a subtask within a horizon, and refuses an empty selection."""
+"""scripts/select_rows.py keeps the rows that pass its filters (subtask, horizon, step counts, instruction, other
+datasets), samples them, and refuses an empty selection."""
 
 from __future__ import annotations
 
@@ -36,7 +37,7 @@ def test_no_matching_row_is_an_error_and_writes_nothing(select_rows, alfred_rows
     out = tmp_path / "out.jsonl"
     assert select_rows([str(src), str(out), "--with-subtask", "Heat"]) == 2
     err = capsys.readouterr().err
-    assert "no row uses 'Heat'" in err and "HeatObject" in err
+    assert "no row passes the filters" in err and "HeatObject" in err
     assert not out.exists()
 
 
@@ -48,3 +49,43 @@ def test_an_output_over_the_input_or_onto_a_directory_is_refused(select_rows, al
     assert "would replace the input" in capsys.readouterr().err and src.read_text() == original
     assert select_rows([str(src), str(tmp_path), "--with-subtask", "HeatObject"]) == 2
     assert "is a directory" in capsys.readouterr().err
+
+
+def test_step_counts_instruction_exclusion_and_sampling(select_rows, alfred_rows, tmp_path):
+    rows = alfred_rows["train"]
+    first, second = tmp_path / "a.jsonl", tmp_path / "b.jsonl"
+    first.write_text("".join(json.dumps(r) + "\n" for r in rows[: len(rows) // 2]))
+    second.write_text("".join(json.dumps(r) + "\n" for r in rows[len(rows) // 2 :]))
+
+    def pickups(r):
+        return sum(s.startswith("PickupObject(") and s.endswith("Knife)") for s in r["gt_plan"])
+
+    out = tmp_path / "knife.jsonl"
+    assert select_rows([str(first), str(second), str(out), "--min-uses", "PickupObject(*Knife)=1",
+                        "--max-uses", "SliceObject=1"]) == 0
+    kept = [json.loads(line)["id"] for line in out.read_text().splitlines()]
+    slices = {r["id"]: sum(s.startswith("SliceObject(") for s in r["gt_plan"]) for r in rows}
+    expected = [r["id"] for r in rows if pickups(r) >= 1 and slices[r["id"]] <= 1]
+    assert expected and kept == expected
+    # the instruction filter ignores case; --every then --head sample what passed, in order
+    word = rows[0]["instruction"].split()[1]
+    sampled = tmp_path / "sampled.jsonl"
+    assert select_rows([str(first), str(second), str(sampled), "--instruction-contains", word.upper(),
+                        "--every", "2", "--head", "3"]) == 0
+    passed = [r["id"] for r in rows if word.lower() in r["instruction"].lower()]
+    assert [json.loads(line)["id"] for line in sampled.read_text().splitlines()] == passed[::2][:3]
+    # --exclude drops the rows whose instruction another dataset has
+    rest = tmp_path / "rest.jsonl"
+    assert select_rows([str(first), str(second), str(rest), "--exclude", str(out)]) == 0
+    dropped = {json.loads(line)["instruction"] for line in out.read_text().splitlines()}
+    assert [json.loads(line)["id"] for line in rest.read_text().splitlines()] == [
+        r["id"] for r in rows if r["instruction"] not in dropped]
+
+
+def test_a_malformed_bound_is_a_usage_error(select_rows, alfred_rows, tmp_path, capsys):
+    src = tmp_path / "rows.jsonl"
+    src.write_text("".join(json.dumps(r) + "\n" for r in alfred_rows["train"]))
+    with pytest.raises(SystemExit) as exit_info:
+        select_rows([str(src), str(tmp_path / "out.jsonl"), "--min-uses", "SliceObject"])
+    assert exit_info.value.code == 2
+    assert "expected PATTERN=N" in capsys.readouterr().err and not (tmp_path / "out.jsonl").exists()
