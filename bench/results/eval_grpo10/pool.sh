@@ -6,6 +6,9 @@
 # dev set (other seeds, rows the planner solves included) before the next chunk starts.
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
+# the planner shipped then: SFT stage 3 (since the twelfth session the shipped planner is GRPO run 3 of
+# bench/results/eval_grpo10 on top of it; `GRPO_STEPS=0 bash scripts/train_planner.sh` rebuilds stage 3 alone)
+SFT3=${SFT3:-runs/planner/sft3/adapter}
 GT=.venv/bin/graphthink
 D=runs/grpo10/data
 mkdir -p $D out/grpo10
@@ -37,17 +40,17 @@ one_session_failed = [r for f in ("hard", "hard2") for r in rows(f"runs/grpo9/da
 write("one_session", one_session_failed[::2])
 PY
 POOL=".venv/bin/python scripts/grpo_hard_pool.py"
-[ -f $D/hard.jsonl ] || $POOL $D/cand.jsonl $D/hard.jsonl --max-horizon 13
+[ -f $D/hard.jsonl ] || $POOL $D/cand.jsonl $D/hard.jsonl --model $SFT3 --max-horizon 13
 cat $D/hard.jsonl $D/one_session.jsonl > $D/pool.jsonl
 # the dev check: how many dev rows each adapter plans wrong (the shipped planner first)
-[ -f out/grpo10/dev-0.jsonl ] || $POOL $D/dev.jsonl out/grpo10/dev-0.jsonl
+[ -f out/grpo10/dev-0.jsonl ] || $POOL $D/dev.jsonl out/grpo10/dev-0.jsonl --model $SFT3
 # GRPO from the shipped adapter; after each chunk the adapter is checked on the dev set
 # chunk CONFIG NAME STEP: train runs/grpo10/grpo-NAME up to STEP, copy its adapter, count the dev failures
 chunk() {
   local cfg=$1 name=$2 step=$3 resume=""
   [ -f out/grpo10/dev-$step-$name.jsonl ] && return 0
   [ "$step" = 20 ] || resume="--resume"
-  $GT train --config bench/results/eval_grpo10/$cfg.yaml --init-adapter models/graphthink-alfred-135m \
+  $GT train --config bench/results/eval_grpo10/$cfg.yaml --init-adapter $SFT3 \
       --dataset $D/pool.jsonl --output runs/grpo10/grpo-$name --stop-after $step $resume
   rm -rf runs/grpo10/adapter-$name-$step && cp -r runs/grpo10/grpo-$name/adapter runs/grpo10/adapter-$name-$step
   $POOL $D/dev.jsonl out/grpo10/dev-$step-$name.jsonl --model runs/grpo10/adapter-$name-$step

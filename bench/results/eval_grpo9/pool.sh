@@ -3,6 +3,9 @@
 # that slice two objects, the shipped planner's failures among them as the pool, 60 GRPO steps, before/after.
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
+# the planner shipped then: SFT stage 3 (since the twelfth session the shipped planner is GRPO run 3 of
+# bench/results/eval_grpo10 on top of it; `GRPO_STEPS=0 bash scripts/train_planner.sh` rebuilds stage 3 alone)
+SFT3=${SFT3:-runs/planner/sft3/adapter}
 GT=.venv/bin/graphthink
 D=runs/grpo9/data
 mkdir -p $D out/grpo9
@@ -24,10 +27,10 @@ for name, part in (("cand", cand), ("cand2", more)):
     with open(f"runs/grpo9/data/{name}.jsonl", "w") as f:
         f.writelines(json.dumps(r) + "\n" for r in part)
 PY
-.venv/bin/python scripts/grpo_hard_pool.py $D/cand.jsonl $D/hard.jsonl --max-horizon 13
-.venv/bin/python scripts/grpo_hard_pool.py $D/cand2.jsonl $D/hard2.jsonl --max-horizon 13
+.venv/bin/python scripts/grpo_hard_pool.py $D/cand.jsonl $D/hard.jsonl --model $SFT3 --max-horizon 13
+.venv/bin/python scripts/grpo_hard_pool.py $D/cand2.jsonl $D/hard2.jsonl --model $SFT3 --max-horizon 13
 cat $D/hard.jsonl $D/hard2.jsonl > $D/pool.jsonl
-$GT train --config configs/grpo_planner.yaml --init-adapter models/graphthink-alfred-135m --dataset $D/pool.jsonl \
+$GT train --config bench/results/eval_grpo10/grpo.yaml --init-adapter $SFT3 --dataset $D/pool.jsonl \
     --output runs/grpo9/grpo
 E="eval --planner llm --state-aware --batch-size 48 --threads 2 --quiet"
 $GT dataset long --out data/generated/long_horizon.jsonl --quiet
@@ -36,8 +39,8 @@ import json
 rows = [json.loads(l) for l in open('data/generated/long_horizon.jsonl')][192:]
 two = [r for r in rows if sum(s.startswith('SliceObject') for s in r['gt_plan']) >= 2][:120]
 open('data/generated/long_two_slices.jsonl', 'w').writelines(json.dumps(r) + '\n' for r in two)"
-for m in models/graphthink-alfred-135m runs/grpo9/grpo/adapter; do
-  tag=$([ "$m" = models/graphthink-alfred-135m ] && echo before || echo after)
+for m in $SFT3 runs/grpo9/grpo/adapter; do
+  tag=$([ "$m" = $SFT3 ] && echo before || echo after)
   $GT $E --model $m --dataset data/generated/long_horizon.jsonl --n 192 --report out/grpo9/$tag-long192
   $GT $E --model $m --dataset data/generated/long_two_slices.jsonl --report out/grpo9/$tag-two
 done
