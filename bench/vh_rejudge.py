@@ -33,23 +33,22 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     domain = load_domain(str(resource(args.domain)))
     tasks = {t.id: t for t in load_tasks()}
-    results, changed = {}, []
-    try:
-        for name, variant in recorded.items():
-            out = []
-            for old in variant["judgements"]:
-                steps = [s for s in map(Step.parse, old["plan"]) if s is not None]
-                err = old["message"] if old["error"] == "parsing" else ""
-                new = judge(domain, tasks[old["id"]], steps, old["seconds"], error=err)
-                if new.success != old["success"]:
-                    changed.append(f"{name}: {old['id']} {old['success']} -> {new.success}")
-                out.append(new)
-            results[name] = out
-    except (KeyError, TypeError, AttributeError) as err:
+    problem = report_problem(recorded, tasks)
+    if problem is not None:
         print(f"vh_rejudge: error: {path}: not a `graphthink eval --env virtualhome` report of these tasks "
-              f"({err.__class__.__name__}: {err}); make one with `graphthink eval --env virtualhome --report DIR`",
-              file=sys.stderr)
+              f"({problem}); make one with `graphthink eval --env virtualhome --report DIR`", file=sys.stderr)
         return 2
+    results, changed = {}, []
+    for name, variant in recorded.items():
+        out = []
+        for old in variant["judgements"]:
+            steps = [s for s in map(Step.parse, old["plan"]) if s is not None]
+            err = old["message"] if old["error"] == "parsing" else ""
+            new = judge(domain, tasks[old["id"]], steps, old["seconds"], error=err)
+            if new.success != old["success"]:
+                changed.append(f"{name}: {old['id']} {old['success']} -> {new.success}")
+            out.append(new)
+        results[name] = out
     try:
         write_virtualhome_report(Path(args.out), results)
     except OutputError as err:
@@ -57,6 +56,27 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     print("\n".join(changed) or "no judgement changed")
     return 0
+
+
+JUDGEMENT_KEYS = ("id", "plan", "message", "error", "seconds", "success")
+
+
+def report_problem(recorded: object, tasks: dict) -> str | None:
+    """What keeps `recorded` (a results.json) from being judged again, or None."""
+    if not isinstance(recorded, dict) or not recorded:
+        return "expected an object of planner variants"
+    for name, variant in recorded.items():
+        judgements = variant.get("judgements") if isinstance(variant, dict) else None
+        if not isinstance(judgements, list):
+            return f"variant {name!r} has no list of judgements"
+        for old in judgements:
+            if not isinstance(old, dict) or any(k not in old for k in JUDGEMENT_KEYS):
+                return f"a judgement of {name!r} lacks one of {', '.join(JUDGEMENT_KEYS)}"
+            if old["id"] not in tasks:
+                return f"task {old['id']!r} is not a VirtualHome task"
+            if not isinstance(old["plan"], list) or not all(isinstance(s, str) for s in old["plan"]):
+                return f"the plan of {old['id']!r} is not a list of steps"
+    return None
 
 
 if __name__ == "__main__":

@@ -44,8 +44,6 @@ def positive(text: str) -> int:
 
 def keeps(row: Row, args: argparse.Namespace, excluded: set[str]) -> bool:
     """Whether `row` passes every filter of `args` (the sampling options aside)."""
-    if args.with_subtask is not None and step_count(row, args.with_subtask) == 0:
-        return False
     if args.max_horizon is not None and row.horizon > args.max_horizon:
         return False
     if any(step_count(row, pattern) < n for pattern, n in args.min_uses):
@@ -73,7 +71,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--every", type=positive, default=1, help="keep every K-th row that passes (default 1)")
     ap.add_argument("--head", type=positive, default=None, help="keep at most the first N rows")
     args = ap.parse_args(argv)
-    for source in args.rows:
+    if args.with_subtask is not None:
+        args.min_uses.append((args.with_subtask, 1))
+    for source in args.rows + args.exclude:
         problem = output_problem(args.out, source)
         if problem is not None:
             print(f"select_rows: error: {problem}", file=sys.stderr)

@@ -49,6 +49,10 @@ def test_an_output_over_the_input_or_onto_a_directory_is_refused(select_rows, al
     assert "would replace the input" in capsys.readouterr().err and src.read_text() == original
     assert select_rows([str(src), str(tmp_path), "--with-subtask", "HeatObject"]) == 2
     assert "is a directory" in capsys.readouterr().err
+    other = tmp_path / "other.jsonl"
+    other.write_text(original)
+    assert select_rows([str(src), str(other), "--exclude", str(other)]) == 2
+    assert "would replace the input" in capsys.readouterr().err and other.read_text() == original
 
 
 def test_step_counts_instruction_exclusion_and_sampling(select_rows, alfred_rows, tmp_path):
