@@ -43,7 +43,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--dtype", default="auto", choices=("auto", "float32", "bfloat16"),
                    help="LLM weights (local backend; auto: bfloat16 where the CPU has AMX/AVX512-BF16)")
     p.add_argument("--threads", type=int, default=1, help="LLM: torch intra-op threads (default 1)")
-    p.add_argument("--batch-size", type=int, default=16, help="LLM: tasks planned per batched generation")
+    p.add_argument("--batch-size", type=int, default=16,
+                   help="LLM: tasks planned per batched generation (and, with --replanner llm, closed-loop "
+                        "episodes whose replanner requests share one batched generation)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
 
@@ -104,15 +106,17 @@ def run(args: argparse.Namespace) -> int:
     opts = {"mode": args.search_mode, "width": args.beam, "backend": args.backend, "model": args.model,
             "strategy": args.strategy, "constrained": args.constrained, "verify": not args.no_verify,
             "state_aware": args.state_aware, "dtype": args.dtype, "threads": args.threads}
-    runs = {}
+    runs, backends = {}, []
     for name in names:
         planner = make_planner(name, domain, **opts)
         label = getattr(planner, "name", name)
+        if name == "llm":
+            backends.append(planner.backend)
         runs[label] = evaluate(domain, rows, planner, progress=not args.quiet, name=label, batch_size=args.batch_size)
     meta = {"dataset": str(args.dataset), "domain": str(domain_path), "tasks": len(rows), "planners": list(runs)}
     res = results(runs, meta)
     if ablations:
-        res["ablations"] = _ablations(args, domain, rows, runs, ablations)
+        res["ablations"] = _ablations(args, domain, rows, runs, ablations, backends)
     out = write_report(args.report, res)
     for label, items in runs.items():
         s = summarize(items)
@@ -128,7 +132,9 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _ablations(args: argparse.Namespace, domain, rows, runs, ablations: list[str]) -> dict:
+def _ablations(args: argparse.Namespace, domain, rows, runs, ablations: list[str], backends: list) -> dict:
+    """The closed loop under each ablation; the LLM replanner shares the LLM planner's backend (the same
+    --backend/--model, loaded once) and batches its requests over --batch-size episodes."""
     from graphthink.eval.closed_loop import ablation_results, run_ablation
 
     gen = None
@@ -136,8 +142,12 @@ def _ablations(args: argparse.Namespace, domain, rows, runs, ablations: list[str
         from graphthink.planner import make_backend
         from graphthink.replanning.backends import ReplanGenerator
 
-        gen = ReplanGenerator(make_backend(args.backend, model=args.model), constrained=args.constrained)
-    loops = {label: {name: run_ablation(domain, rows, items, name, gen, progress=not args.quiet, label=label)
+        local = args.backend in (None, "transformers")
+        extra = {k: v for k, v in (("dtype", args.dtype), ("threads", args.threads)) if local and v is not None}
+        backend = backends[0] if backends else make_backend(args.backend, model=args.model, **extra)
+        gen = ReplanGenerator(backend, constrained=args.constrained)
+    loops = {label: {name: run_ablation(domain, rows, items, name, gen, progress=not args.quiet, label=label,
+                                        batch_size=args.batch_size or 1)
                      for name in ablations} for label, items in runs.items()}
     return ablation_results(loops, args.replanner)
 

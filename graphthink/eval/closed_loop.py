@@ -31,18 +31,32 @@ class LoopRun:
 
 
 def run_ablation(domain: Domain, rows: Sequence[Row], judgements: Sequence[Judgement], name: str,
-                 backend: Any = None, progress: bool = True, label: str = "") -> list[LoopRun]:
+                 backend: Any = None, progress: bool = True, label: str = "", batch_size: int = 1) -> list[LoopRun]:
     """Each row's planned steps (from its judgement) as the loop's initial plan under ablation `name`;
-    `backend` is the replanner's generator (None: the rule-based replanner)."""
+    `backend` is the replanner's generator (None: the rule-based replanner). With a generator and `batch_size`
+    > 1, that many episodes run side by side and their replanner requests share batched generations
+    (graphthink.replanning.batching)."""
+    from graphthink.replanning.batching import run_lockstep
     from graphthink.replanning.episodes import closed_loop_row
 
-    out = []
     pairs = list(zip(rows, judgements, strict=True))
-    for row, j in tqdm(pairs, desc=f"loop {label} {name}".replace("  ", " "), unit="task", disable=not progress):
+    bar = tqdm(total=len(pairs), desc=f"loop {label} {name}".replace("  ", " "), unit="task", disable=not progress)
+
+    def job(row: Row, j: Judgement):
         plan = tuple(s for s in (Step.parse(p) for p in j.plan) if s is not None)
-        t = closed_loop_row(domain, row, plan=plan, ablation=name, backend=backend)
-        out.append(LoopRun(row.id, bool(t.success), float(t.gc), int(t.replans), int(t.steps), t.reason))
-    return out
+        return lambda gen: closed_loop_row(domain, row, plan=plan, ablation=name, backend=gen)
+
+    jobs = [job(row, j) for row, j in pairs]
+    if backend is not None and batch_size > 1:
+        traces = run_lockstep(jobs, backend, batch_size, on_done=bar.update)
+    else:
+        traces = []
+        for run in jobs:
+            traces.append(run(backend))
+            bar.update()
+    bar.close()
+    return [LoopRun(row.id, bool(t.success), float(t.gc), int(t.replans), int(t.steps), t.reason)
+            for (row, _), t in zip(pairs, traces, strict=True)]
 
 
 def summarize_loop(items: Sequence[LoopRun]) -> dict[str, float]:

@@ -33,6 +33,7 @@ Constraint = Union[str, PlanConstraint, None]  # noqa: UP007 - runtime alias
 STOP_TEXT = "</answer>"
 CONTRACT_PREFIX = "<think>"
 MAX_DRAFT = 12  # drafted tokens per forward pass at most
+PRUNE_AT = 0.75  # batched decoding drops finished rows once at most this share of the batch is still writing
 STEP_END, NEXT_STEP = ')"', ', "'  # a plan step's closing text, and the separator a next step starts with
 
 
@@ -427,18 +428,19 @@ class TransformersBackend:
                              use_cache=True, logits_to_keep=1)
             cache, logits, passes = res.cache, res.logits[:, -1].float(), 1
             t_prefill = time.perf_counter() - t0
+            live = list(range(n))  # the prompt of each batch row; finished rows leave the batch
             for _ in range(max_new_tokens):
                 if bitmask is not None:
                     bitmask.fill_(-1)
-                    for i, m in enumerate(matchers):
-                        if m is not None and not done[i]:
-                            m.fill_next_token_bitmask(bitmask, i)
-                    xgr.apply_token_bitmask_inplace(logits, bitmask, vocab_size=self._vocab)
-                    for i, (_, flt) in enumerate(rows):
-                        if flt is not None and not done[i]:
-                            self._filter_logits(logits[i], bitmask[i], flt)
-                nxt = [self._pick(logits[i], temperature) for i in range(n)]
-                for i, t in enumerate(nxt):
+                    for slot, i in enumerate(live):
+                        if matchers[i] is not None and not done[i]:
+                            matchers[i].fill_next_token_bitmask(bitmask, slot)
+                    xgr.apply_token_bitmask_inplace(logits, bitmask[: len(live)], vocab_size=self._vocab)
+                    for slot, i in enumerate(live):
+                        if rows[i][1] is not None and not done[i]:
+                            self._filter_logits(logits[slot], bitmask[slot], rows[i][1])
+                nxt = [self._pick(logits[slot], temperature) for slot in range(len(live))]
+                for t, i in zip(nxt, live, strict=True):
                     if done[i]:
                         continue
                     if t in self.stop_ids:
@@ -455,8 +457,14 @@ class TransformersBackend:
                         done[i] = True
                 if all(done):
                     break
-                mask = torch.cat([mask, torch.ones(n, 1, dtype=mask.dtype)], dim=1)
-                step = torch.tensor([[t if not d else pad] for t, d in zip(nxt, done, strict=True)])
+                keep = [slot for slot, i in enumerate(live) if not done[i]]
+                if len(keep) <= len(live) * PRUNE_AT:  # drop the finished rows from the cache and the batch
+                    idx = torch.tensor(keep)
+                    cache.batch_select_indices(idx)
+                    mask, positions = mask[idx], positions[idx]
+                    nxt, live = [nxt[s] for s in keep], [live[s] for s in keep]
+                mask = torch.cat([mask, torch.ones(len(live), 1, dtype=mask.dtype)], dim=1)
+                step = torch.tensor([[t if not done[i] else pad] for t, i in zip(nxt, live, strict=True)])
                 res = self.model(input_ids=step, attention_mask=mask, position_ids=positions[:, -1:] + 1,
                                  cache=cache, use_cache=True)
                 positions = positions[:, -1:] + 1

@@ -8,7 +8,7 @@ is a task-graph successor of the last executed subtask and whose steps use the s
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 
 from graphthink.planner.backends import Backend
 from graphthink.replanning.prompt import SYSTEM
@@ -34,6 +34,10 @@ class ReplanGenerator:
         self.constrained = constrained
 
     def generate(self, prompt: str, grammar: str | None = None) -> str:
-        messages = [{"role": "system", "content": SYSTEM}, {"role": "user", "content": prompt}]
-        constraint = grammar if self.constrained else None
-        return self.backend.generate([messages], self.max_new_tokens, constraint=constraint)[0]
+        return self.generate_many([prompt], [grammar])[0]
+
+    def generate_many(self, prompts: Sequence[str], grammars: Sequence[str | None]) -> list[str]:
+        """One answer per prompt, in one (batched) backend call."""
+        messages = [[{"role": "system", "content": SYSTEM}, {"role": "user", "content": p}] for p in prompts]
+        constraint = list(grammars) if self.constrained else None
+        return self.backend.generate(messages, self.max_new_tokens, constraint=constraint)
