@@ -3,8 +3,9 @@ each named ablation (graphthink.ablations.ABLATIONS); SR, GC, replans and low-le
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from tqdm import tqdm
@@ -25,6 +26,7 @@ class LoopRun:
     replans: int
     steps: int
     reason: str
+    decisions: dict[str, int] = field(default_factory=dict)  # "source:verdict" -> count (who made each call)
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -55,14 +57,24 @@ def run_ablation(domain: Domain, rows: Sequence[Row], judgements: Sequence[Judge
             traces.append(run(backend))
             bar.update()
     bar.close()
-    return [LoopRun(row.id, bool(t.success), float(t.gc), int(t.replans), int(t.steps), t.reason)
+    return [LoopRun(row.id, bool(t.success), float(t.gc), int(t.replans), int(t.steps), t.reason, _decisions(t))
             for (row, _), t in zip(pairs, traces, strict=True)]
 
 
+def _decisions(trace) -> dict[str, int]:
+    calls = Counter(f"{d['source']}:{d['verdict']}" for d in (s.decision for s in trace.subtasks) if d)
+    return dict(sorted(calls.items()))
+
+
 def summarize_loop(items: Sequence[LoopRun]) -> dict[str, float]:
-    """SR, GC (rates in [0, 1]), mean replans and mean low-level steps over tasks."""
+    """SR, GC (rates in [0, 1]), mean replans and mean low-level steps over tasks; the replanner's decisions
+    by source and verdict, summed over tasks."""
+    calls = Counter()
+    for r in items:
+        calls.update(r.decisions)
     return {"n": len(items), "sr": mean([r.success for r in items]), "gc": mean([r.gc for r in items]),
-            "replans": mean([r.replans for r in items]), "steps": mean([r.steps for r in items])}
+            "replans": mean([r.replans for r in items]), "steps": mean([r.steps for r in items]),
+            "decisions": dict(sorted(calls.items()))}
 
 
 def ablation_results(loops: Mapping[str, Mapping[str, Sequence[LoopRun]]], replanner: str) -> dict:

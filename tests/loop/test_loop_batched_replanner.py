@@ -124,3 +124,19 @@ def test_run_ablation_batches_the_llm_replanner(domain):
     batched = ReplanGenerator(ScriptedBackend(answer))
     assert run_ablation(domain, rows, plans, "full", batched, progress=False, batch_size=4) == alone
     assert len(batched.backend.prompts) == len(gen.backend.prompts) > len(rows)
+
+
+def test_loop_runs_count_who_decided(domain):
+    from types import SimpleNamespace
+
+    from graphthink.datasets import generate, spec_for
+    from graphthink.eval.closed_loop import run_ablation, summarize_loop
+
+    rows = list(generate(spec_for("valid_unseen"), n=2, seed=0, progress=False))
+    plans = [SimpleNamespace(plan=[s.text() for s in r.plan_steps()]) for r in rows]
+    llm = summarize_loop(run_ablation(domain, rows, plans, "full", ReplanGenerator(ScriptedBackend(["KEEP"])),
+                                      progress=False))["decisions"]
+    rule = summarize_loop(run_ablation(domain, rows, plans, "full", None, progress=False))["decisions"]
+    # the model's KEEP decides every checkpoint the rules kept; after an error KEEP is refused and the rules revise
+    assert llm == {"scripted:keep": rule["rule:keep"], "rule:revise": rule["rule:revise"]}
+    assert rule["rule:keep"] >= sum(len(r.plan_steps()) for r in rows) and rule["rule:revise"] >= 1
