@@ -33,8 +33,18 @@ Constraint = Union[str, PlanConstraint, None]  # noqa: UP007 - runtime alias
 STOP_TEXT = "</answer>"
 CONTRACT_PREFIX = "<think>"
 MAX_DRAFT = 12  # drafted tokens per forward pass at most
+MIN_SHARED_PREFIX = 16  # batched prefill runs a prefix this long or longer that all prompts share once
 PRUNE_AT = 0.75  # batched decoding drops finished rows once at most this share of the batch is still writing
 STEP_END, NEXT_STEP = ')"', ', "'  # a plan step's closing text, and the separator a next step starts with
+
+
+def shared_prefix(rows: Sequence[Sequence[int]]) -> int:
+    """The length of the longest prefix all `rows` share."""
+    n = min(len(r) for r in rows)
+    for k in range(n):
+        if any(r[k] != rows[0][k] for r in rows):
+            return k
+    return n
 
 
 def finished(text: str, contract_prefix: str | None) -> bool:
@@ -401,20 +411,41 @@ class TransformersBackend:
                                         t_prefill))
         return self.tok.decode(out, skip_special_tokens=True)
 
+    def _prefill_batch(self, encoded: Sequence[list[int]], pad: int):
+        """The batch's KV cache, last-position logits, attention mask and positions after the prompts. A prefix
+        every prompt shares (the system turn, a task-graph prompt's graph) runs once and is copied to every row;
+        each row's own tokens follow it, padded on their left (the padding sits after the shared prefix)."""
+        from transformers import DynamicCache
+
+        torch = self.torch
+        shared = min(shared_prefix(encoded), min(len(e) for e in encoded) - 1)
+        cache = DynamicCache()
+        if len(encoded) > 1 and shared >= MIN_SHARED_PREFIX:
+            self.model(input_ids=torch.tensor([encoded[0][:shared]]), position_ids=torch.arange(shared)[None],
+                       cache=cache, use_cache=True, logits_to_keep=1)
+            cache.batch_repeat_interleave(len(encoded))
+        else:
+            shared = 0
+        tails = [e[shared:] for e in encoded]
+        width = max(len(t) for t in tails)
+        ids = torch.tensor([[pad] * (width - len(t)) + t for t in tails])
+        mask = torch.tensor([[1] * shared + [0] * (width - len(t)) + [1] * len(t) for t in tails])
+        positions = (mask.cumsum(-1) - 1).clamp(min=0)[:, shared:]
+        res = self.model(input_ids=ids, attention_mask=mask, position_ids=positions, cache=cache, use_cache=True,
+                         logits_to_keep=1)
+        return res.cache, res.logits[:, -1].float(), mask, positions
+
     def _generate_batch(self, prompts: Sequence[Prompt], max_new_tokens: int, temperature: float,
                         constraints: Sequence[str | PlanConstraint | None]) -> list[str]:
         """Decode several prompts in one batched forward pass per token (left padding, one KV cache); each row
         has its own grammar matcher and state-aware filter (or none). Forced tokens are picked by the mask."""
         import xgrammar as xgr
-        from transformers import DynamicCache
 
         torch = self.torch
         t0 = time.perf_counter()
         encoded = [self.encode(p) for p in prompts]
-        n, width = len(encoded), max(len(e) for e in encoded)
+        n = len(encoded)
         pad = self.tok.pad_token_id if self.tok.pad_token_id is not None else next(iter(self.stop_ids))
-        ids = torch.tensor([[pad] * (width - len(e)) + e for e in encoded])
-        mask = torch.tensor([[0] * (width - len(e)) + [1] * len(e) for e in encoded])
         rows = [self._unpack(c) if c is not None else (None, None) for c in constraints]
         matchers = [xgr.GrammarMatcher(self._compiled(g), terminate_without_stop_token=True) if g else None
                     for g, _ in rows]
@@ -423,10 +454,8 @@ class TransformersBackend:
         done = [False] * n
         passes = 0
         with torch.no_grad():
-            positions = (mask.cumsum(-1) - 1).clamp(min=0)
-            res = self.model(input_ids=ids, attention_mask=mask, position_ids=positions, cache=DynamicCache(),
-                             use_cache=True, logits_to_keep=1)
-            cache, logits, passes = res.cache, res.logits[:, -1].float(), 1
+            cache, logits, mask, positions = self._prefill_batch(encoded, pad)
+            passes = 1
             t_prefill = time.perf_counter() - t0
             live = list(range(n))  # the prompt of each batch row; finished rows leave the batch
             for _ in range(max_new_tokens):

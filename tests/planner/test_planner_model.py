@@ -45,3 +45,29 @@ def test_cli_plan_json():
     c = data["checks"]
     passed = c["graph"] and c["objects"] and c["state"] and c["goal"] != "not_reached"
     assert proc.returncode == (0 if passed else 1)
+
+
+@pytest.mark.slow
+def test_batched_prefill_runs_a_shared_prefix_once(alfred_domain, bundled_lm, monkeypatch):
+    import torch
+
+    import graphthink.planner.backends as backends
+    from graphthink.planner.prompting import PromptBuilder
+
+    backend = TransformersBackend("base", dtype="float32")
+    builder = PromptBuilder(alfred_domain, "task_graph")
+    prompts = [builder.build(text, ENV) for text in ("Put a cold tomato slice on the counter.", "Chill an apple.",
+                                                      "Put the bowl with a heated apple in it in the fridge.")]
+    encoded = [backend.encode(p) for p in prompts]
+    shared = backends.shared_prefix(encoded)
+    assert shared > 400 and len({len(e) for e in encoded}) == 3  # the task graph is shared; the tails differ
+    pad = backend.tok.pad_token_id
+    with torch.no_grad():
+        cache, logits, mask, positions = backend._prefill_batch(encoded, pad)
+        monkeypatch.setattr(backends, "MIN_SHARED_PREFIX", 10**9)
+        _, plain, plain_mask, plain_positions = backend._prefill_batch(encoded, pad)
+    assert cache.get_seq_length() == mask.shape[1] == plain_mask.shape[1]  # the padding moved behind the prefix
+    assert not mask[:, shared:].all() and not plain_mask[:, :shared].all()
+    assert mask[:, :shared].all() and positions[:, -1].tolist() == plain_positions[:, -1].tolist()
+    assert torch.allclose(logits, plain, atol=2e-3, rtol=1e-3)
+    assert logits.argmax(-1).tolist() == plain.argmax(-1).tolist()
