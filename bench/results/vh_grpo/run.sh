@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# VirtualHome GRPO experiment (issue 14): the shipped VirtualHome SFT adapter + GRPO on the train rows it plans
+# wrong at type level, then the 105 test tasks in the simulator beside the SFT adapter. About 10 min for the pool,
+# 20-30 min for 20 steps and 5 min per evaluation on 2 cores.
+set -euo pipefail
+cd "$(dirname "$0")/../../.."
+GT=${GT:-.venv/bin/graphthink}
+PY=${PY:-.venv/bin/python}
+R=${R:-runs/vh-grpo}
+export HF_HUB_OFFLINE=1
+mkdir -p $R/data
+[ -s $R/data/vh_train.jsonl ] || $GT dataset virtualhome --split train --out $R/data/vh_train.jsonl --quiet
+[ -s $R/data/pool.jsonl ] || $PY scripts/grpo_hard_pool.py $R/data/vh_train.jsonl $R/data/pool.jsonl \
+    --model models/graphthink-virtualhome-135m --max-horizon 24
+[ -d $R/grpo/adapter ] || $GT train --config configs/grpo_virtualhome.yaml --domain domains/virtualhome.gt \
+    --dataset $R/data/pool.jsonl --output $R/grpo
+$GT eval --env virtualhome --planner llm --model $R/grpo/adapter --state-aware --threads 2 --report out/vh_grpo
