@@ -23,6 +23,7 @@ from graphthink.planner.prompting import PromptBuilder
 from graphthink.training.config import TrainConfig
 from graphthink.training.grpo import TrainResult, _latest_checkpoint
 from graphthink.training.metrics import MetricsLog, StopAt, StopFile, plot_loss
+from graphthink.training.prefix_loss import shared_prefix_loss
 from gtdomain.ir import Domain
 
 SFT_DEFAULTS: dict[str, Any] = {
@@ -43,7 +44,8 @@ def _trainer_class():
 
     TRL's fused log-prob kernel (trl/kernels/chunked_logprob.py) runs its vocabulary tiles in float32 outside
     autocast; on a CPU it took two thirds of each step (profiled: 8.1 of 12.5 s). The model's own causal-LM loss
-    under bf16 autocast gives the same objective (mean NLL over the completion tokens).
+    under bf16 autocast gives the same objective (mean NLL over the completion tokens), and the prompt prefix the
+    batch shares runs once (`prefix_loss`: most of a task-graph prompt).
     """
     import torch
     from trl import SFTTrainer
@@ -53,8 +55,8 @@ def _trainer_class():
 
     class CpuSFTTrainer(SFTTrainer):
         def compute_loss(self, model, inputs, return_outputs=False, num_items_in_batch=None):
-            outputs = model(**{**inputs, "use_cache": False})
-            return (outputs.loss, outputs) if return_outputs else outputs.loss
+            loss, outputs = shared_prefix_loss(model, inputs)
+            return (loss, outputs) if return_outputs else loss
 
     return CpuSFTTrainer
 
