@@ -169,9 +169,16 @@ def _with_adjective(template: str, adjective: str) -> str:
     return template.replace("{a adj} {o}", f"a {adjective} {{o}}" if adjective else "{a o}")
 
 
+def _verb_it(verb: str) -> str:
+    """The verb with `it` as its object: "heat it", a phrasal verb split around it ("warm it up")."""
+    head, _, particle = verb.partition(" ")
+    return f"{head} it {particle}" if particle else f"{verb} it"
+
+
 def _say_double(pair: Sequence[str], args: dict[str, str], rng: random.Random) -> str:
     v1, v2 = (rng.choice(VERBS[t]) for t in pair)
-    template = rng.choice(DOUBLE_SAY).replace("{V1}", v1.capitalize()).replace("{v1}", v1).replace("{v2}", v2)
+    template = (rng.choice(DOUBLE_SAY).replace("{V1}", v1.capitalize()).replace("{v1}", v1)
+                .replace("{v2} it", _verb_it(v2)))
     return render(_with_adjective(template, _adjectives(rng, pair)), args)
 
 

@@ -121,3 +121,15 @@ def test_cut_first_slices_every_whole_in_one_knife_session_and_reaches_the_goal(
         assert all(words(steps[i].args[0]) in first for i in cuts), row.instruction  # the lead names each whole
         goal = tuple(GoalAtom.from_json(g) for g in row.goal)
         assert run_in_semantics(domain, row.env_objects, steps, goal).success
+
+
+def test_a_phrasal_verb_takes_its_pronoun_inside():
+    """"warm it up", never "warm up it", wherever a double treatment says the second verb on `it`."""
+    import random
+
+    from graphthink.datasets.compose import CLEAN, HEAT, _say_double
+
+    said = [_say_double((CLEAN, HEAT), {"o": "Potato", "r": "CounterTop"}, random.Random(seed))
+            for seed in range(200)]
+    assert not any("warm up it" in s for s in said)
+    assert any("warm it up" in s for s in said) and any("heat it" in s for s in said)
