@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import random
@@ -84,7 +85,7 @@ def reference_rewards(domain: Domain, graph: nx.DiGraph, completion, env: dict, 
             cls = in_env[0] if in_env else next((c for c in prm.classes if arg in members.get(c, set())),
                                                 prm.classes[0])
             objects.setdefault(cls, {})[arg] = bool(in_env)
-    node = sum(sum(v.values()) / len(v) for v in objects.values()) / len(objects) if objects else 0.0
+    node = math.fsum(sum(v.values()) / len(v) for v in objects.values()) / len(objects) if objects else 0.0
 
     gt = [canonical(domain, s) for s in (Step.parse(g) if isinstance(g, str) else _step_from(g) for g in gt_plan)]
     plan_keys = [(s.action, *s.args) if s is not None else None for s in canon]

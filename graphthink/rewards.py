@@ -24,11 +24,16 @@ TRL reward callables. Definitions of the corner cases (documented in docs/traini
   type-level semantics from the row's env_objects (graphthink.simulate) scores as the exact match does (1.0).
   The GT plan is one of several right plans (which knife, where it is put down): without this, a group's
   advantages reward whichever right plan happens to make the GT's arbitrary choices.
+- R_inst mode `goal_share` (ours): as `goal`, and an executable plan short of the goal scores the share of the
+  goal's units that hold at its end (where that beats 0 or the critical coverage's 0.5), so that a plan which
+  drops the goal's last step scores below one that takes it (VirtualHome: most rows' goals are reached by no
+  sampled plan, and a binary R_inst leaves only the validity rewards, which shorter plans keep more easily).
 """
 
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -44,7 +49,8 @@ _SCAN = json.JSONDecoder().scan_once  # the C scanner behind json.loads, without
 _JSON_WS = " \t\n\r"
 
 COMPONENTS = ("fmt", "node", "edge", "inst")
-INST_MODES = ("two_stage", "critical_only", "gt_only", "goal")
+INST_MODES = ("two_stage", "critical_only", "gt_only", "goal", "goal_share")
+GOAL_MODES = ("goal", "goal_share")  # R_inst simulates the row's goal
 
 # One entry per row of the paper's GRPO ablation table (tab:ablation_grpo).
 ABLATIONS: dict[str, dict[str, Any]] = {
@@ -129,7 +135,7 @@ class _EnvView:
             total[cls] = total.get(cls, 0) + 1
             if ok:
                 valid[cls] = valid.get(cls, 0) + 1
-        return sum(valid.get(c, 0) / n for c, n in total.items()) / len(total)
+        return math.fsum(valid.get(c, 0) / n for c, n in total.items()) / len(total)  # any order: same float
 
 
 class _Target:
@@ -307,8 +313,8 @@ class RewardScorer:
             node = view.node_reward(plan.objects)
             if key is not None:
                 view.nodes[key] = node
-        # R_inst depends on the scene only in mode `goal` (the goal is simulated there)
-        memo_key = key if key is None or self.inst_mode != "goal" else \
+        # R_inst depends on the scene only in the goal modes (the goal is simulated there)
+        memo_key = key if key is None or self.inst_mode not in GOAL_MODES else \
             (key, view.source if type(view.source) is str else id(view))
         inst = target.inst.get(memo_key) if memo_key is not None else None
         if inst is None:
@@ -339,17 +345,22 @@ class RewardScorer:
 
     def _inst(self, plan: _Plan, target: _Target, view: _EnvView) -> float:
         """R_inst: exact GT match (1.0) or coverage of every critical step (0.5); ablation modes; `goal`: a plan
-        reaching the row's goal counts as the exact match."""
+        reaching the row's goal counts as the exact match; `goal_share`: an executable plan that reaches part of
+        it scores the share of the goal's units that hold at its end, if that beats the two-stage value."""
         mode = self.inst_mode
         if mode != "critical_only" and plan.canon == target.gt:
             return 1.0
-        if mode == "goal" and target.goal and all(i.node != _BAD for i in plan.infos):
+        share = 0.0
+        if mode in GOAL_MODES and target.goal and all(i.node != _BAD for i in plan.infos):
             steps = [Step(i.canon[0], tuple(i.canon[1:])) for i in plan.infos]
-            if simulate(self.domain, view.env, steps, target.goal).success:
+            trace = simulate(self.domain, view.env, steps, target.goal)
+            if trace.success:
                 return 1.0
+            if mode == "goal_share" and trace.executable and trace.goal is not None and trace.goal.units:
+                share = trace.goal.achieved / trace.goal.units
         if mode == "gt_only" or not self._covers(plan.infos, target.crit):
-            return 0.0
-        return 1.0 if mode == "critical_only" else 0.5
+            return share
+        return 1.0 if mode == "critical_only" else max(0.5, share)
 
     @staticmethod
     def _covers(infos: tuple[_StepInfo, ...], crit: tuple) -> bool:

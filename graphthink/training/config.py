@@ -44,7 +44,7 @@ class TrainConfig(BaseModel):
     lora: LoraSettings | None = Field(default_factory=LoraSettings)
     ablation: str | None = None  # a row of tab:ablation_grpo (graphthink.rewards.ABLATIONS)
     # R_inst mode (graphthink.rewards.INST_MODES); None: the ablation row's (two_stage, the paper's, for full GRPO)
-    inst_mode: Literal["two_stage", "critical_only", "gt_only", "goal"] | None = None
+    inst_mode: Literal["two_stage", "critical_only", "gt_only", "goal", "goal_share"] | None = None
     prompt: str | None = None  # strategy; None: compact (SFT), task_graph or zero_shot (GRPO, by ablation row)
     one_shot: bool = True  # include the domain's one-shot example in the task-graph prompt
     # Answer text prefilled after the chat template's assistant header (e.g. "<think>"): small models rarely

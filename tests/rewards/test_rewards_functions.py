@@ -91,6 +91,23 @@ def test_goal_mode_reads_the_dataset_goal_column(domain):
     assert reward_functions(domain)["r_inst"](prompts=["p"], completions=other, **kw) == [0.5]
 
 
+def test_goal_share_mode_credits_the_part_of_the_goal_a_plan_reaches(domain):
+    """`inst_mode="goal_share"`: an executable plan short of the goal scores the share of its units that hold
+    (`goal` gives it 0); reaching the goal scores 1.0; a plan that cannot run scores nothing."""
+    goal = json.dumps([{"predicate": "hot", "args": ["Potato"], "count": 1, "positive": True},
+                       {"predicate": "in", "args": ["Potato", "CounterTop"], "count": 1, "positive": True}])
+    kw = {"env_objects": [ENV], "gt_plan": [GT], "critical": [None], "goal": [goal]}
+    half = [_answer(["PickupObject(Potato)", "HeatObject(Potato, Microwave)"])]
+    whole = [_answer(["PickupObject(Potato)", "HeatObject(Potato, Microwave)", "PutObject(Potato, CounterTop)"])]
+    broken = [_answer(["HeatObject(Potato, Microwave)", "PutObject(Potato, CounterTop)"])]
+    share, binary = reward_functions(domain, inst_mode="goal_share")["r_inst"], \
+        reward_functions(domain, inst_mode="goal")["r_inst"]
+    assert share(prompts=["p"], completions=half, **kw) == [0.5]
+    assert binary(prompts=["p"], completions=half, **kw) == [0.0]
+    assert share(prompts=["p"], completions=whole, **kw) == [1.0]
+    assert share(prompts=["p"], completions=broken, **kw) == [0.0]
+
+
 def test_trl_signature_batch_and_conversational(domain):
     """TRL passes prompts, completions, completion_ids, every dataset column and its own extras as keywords."""
     funcs = reward_functions(domain)
