@@ -60,7 +60,7 @@ def timed_step(model, batch, shared: bool, repeats: int) -> tuple[float, float]:
         out.backward()
         if i:
             times.append(time.perf_counter() - t0)
-        loss = float(out)
+        loss = float(out.detach())
     return statistics.median(times), loss
 
 

@@ -23,6 +23,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--stop-after", type=int, default=None,
                    help="end after this step, keeping the learning-rate schedule of --max-steps")
     p.add_argument("--init-adapter", default=None, help="GRPO: start from this SFT adapter directory")
+    p.add_argument("--inst-mode", default=None,
+                   help="GRPO: override the config's R_inst mode (graphthink.rewards.INST_MODES: two_stage, "
+                        "critical_only, gt_only, goal, goal_share)")
     p.set_defaults(run=run)
 
 
@@ -41,6 +44,12 @@ def run(args: argparse.Namespace) -> int:
         config = config.model_copy(update={"init_adapter": args.init_adapter})
     if args.stop_after is not None:
         config = config.model_copy(update={"stop_after": args.stop_after})
+    if args.inst_mode is not None:
+        from graphthink.rewards import INST_MODES
+
+        if args.inst_mode not in INST_MODES:
+            raise ValueError(f"unknown --inst-mode {args.inst_mode!r}; choose from {', '.join(INST_MODES)}")
+        config = config.model_copy(update={"inst_mode": args.inst_mode})
     if args.ablation is not None:
         ablation_settings(args.ablation)  # fail early on an unknown row
         config = config.model_copy(update={"ablation": args.ablation})

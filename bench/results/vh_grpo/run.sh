@@ -12,6 +12,10 @@ mkdir -p $R/data
 [ -s $R/data/vh_train.jsonl ] || $GT dataset virtualhome --split train --out $R/data/vh_train.jsonl --quiet
 [ -s $R/data/pool.jsonl ] || $PY scripts/grpo_hard_pool.py $R/data/vh_train.jsonl $R/data/pool.jsonl \
     --model models/graphthink-virtualhome-135m --max-horizon 24
-[ -d $R/grpo/adapter ] || $GT train --config configs/grpo_virtualhome.yaml --domain domains/virtualhome.gt \
-    --dataset $R/data/pool.jsonl --output $R/grpo
-$GT eval --env virtualhome --planner llm --model $R/grpo/adapter --state-aware --threads 2 --report out/vh_grpo
+# INST=goal_share: R_inst credits the share of the goal a plan reaches (the second run)
+INST=${INST:-goal}
+G=$R/grpo$([ "$INST" = goal ] || echo "-$INST")
+[ -d $G/adapter ] || $GT train --config configs/grpo_virtualhome.yaml --domain domains/virtualhome.gt \
+    --inst-mode $INST --dataset $R/data/pool.jsonl --output $G
+$GT eval --env virtualhome --planner llm --model $G/adapter --state-aware --threads 2 \
+    --report out/vh_$(basename $G)
