@@ -2,10 +2,12 @@
 adapter, the plain forward over whole rows vs the shared prompt prefix run once (graphthink.training.prefix_loss),
 same run, same batch; for the task-graph prompt and the compact prompt.
 
-    python bench/sft_step.py [--rows 8] [--repeats 3] [--threads 2] [--out bench/results/sft_step.md]
+    python bench/sft_step.py [--rows 4] [--repeats 3] [--threads 2] [--out bench/results/sft_step.md]
 
 Rows: the first `--rows` of the train-split generator (seed 0). Each variant is warmed up once, then timed
-`--repeats` times (median); the losses of the two must agree.
+`--repeats` times (median); the losses of the two must agree. The shared-prefix variant runs first, and the peak
+resident memory of the process is read after each (it only grows). 8 task-graph rows of the plain forward need
+more than this machine's 24 GiB (the first run was killed for memory), hence 4 by default.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import platform
+import resource
 import statistics
 import sys
 import time
@@ -64,12 +67,17 @@ def timed_step(model, batch, shared: bool, repeats: int) -> tuple[float, float]:
     return statistics.median(times), loss
 
 
+def peak_rss_gib() -> float:
+    """The process's peak resident memory so far (Linux reports KiB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
+
+
 def main() -> int:
     import torch
     from peft import LoraConfig, get_peft_model
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--rows", type=int, default=8)
+    ap.add_argument("--rows", type=int, default=4)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", type=Path, default=None)
@@ -77,23 +85,27 @@ def main() -> int:
     torch.set_num_threads(args.threads)
     domain = load_domain()
     rows = [r.model_dump() for r in generate(spec_for("train"), args.rows, progress=False)]
-    base, tokenizer = load_causal_lm()
+    base, tokenizer = load_causal_lm(threads=args.threads)
     model = get_peft_model(base, LoraConfig(r=16, lora_alpha=32, target_modules="all-linear", task_type="CAUSAL_LM"))
     lines = [f"machine: {platform.processor() or platform.machine()}, torch threads {args.threads}, "
              f"bf16 autocast {bf16_supported()}, {args.rows} rows a batch, median of {args.repeats}", "",
              "| prompt | tokens a row (mean) | shared prefix | plain s/step | shared-prefix s/step | speed-up | "
-             "loss plain | loss shared |", "|---|---|---|---|---|---|---|---|"]
+             "peak RSS GiB after shared | after plain | loss plain | loss shared |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for strategy in ("task_graph", "compact"):
         batch = batch_of(tokenizer, domain, rows, strategy)
         mean_len = float(batch["attention_mask"].sum(1).float().mean())
         shared_len = prefix_length(batch["input_ids"], batch["labels"])
-        plain_s, plain_loss = timed_step(model, batch, False, args.repeats)
         shared_s, shared_loss = timed_step(model, batch, True, args.repeats)
+        shared_rss = peak_rss_gib()
+        plain_s, plain_loss = timed_step(model, batch, False, args.repeats)
+        plain_rss = peak_rss_gib()
         if abs(plain_loss - shared_loss) > 0.02:
             print(f"error: the losses differ ({plain_loss:.4f} vs {shared_loss:.4f})", file=sys.stderr)
             return 1
         lines.append(f"| {strategy} | {mean_len:.0f} | {shared_len} | {plain_s:.2f} | {shared_s:.2f} | "
-                     f"{plain_s / shared_s:.2f}x | {plain_loss:.4f} | {shared_loss:.4f} |")
+                     f"{plain_s / shared_s:.2f}x | {shared_rss:.1f} | {plain_rss:.1f} | {plain_loss:.4f} | "
+                     f"{shared_loss:.4f} |")
     text = "\n".join(lines) + "\n"
     print(text)
     if args.out:
