@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import textwrap
 from pathlib import Path
 from typing import Any
 
@@ -78,7 +79,8 @@ def plot_loss(metrics_path: str | Path, png_path: str | Path, title: str = "SFT 
         return None
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot([r["step"] for r in rows], [r["loss"] for r in rows], color="k", lw=1.5)
-    ax.set(xlabel="step", ylabel="loss (completion tokens)", title=title, yscale="log")
+    ax.set(xlabel="step", ylabel="loss (completion tokens)", yscale="log")
+    ax.set_title("\n".join(textwrap.wrap(title, 60)), fontsize=10)  # dataset paths make long titles
     fig.tight_layout()
     return _save_png(fig, png_path)
 
