@@ -141,13 +141,14 @@ class _EnvView:
 class _Target:
     """A row's GT plan (canonical), critical patterns and goal (R_inst mode `goal`)."""
 
-    __slots__ = ("crit", "goal", "gt", "inst")
+    __slots__ = ("crit", "goal", "gt", "initial", "inst")
 
     def __init__(self, gt: tuple, crit: tuple[tuple[str, tuple[tuple[int, str], ...], int], ...],
-                 goal: tuple[GoalAtom, ...] = ()):
+                 goal: tuple[GoalAtom, ...] = (), initial: tuple[tuple[str, ...], ...] = ()):
         self.gt = gt
         self.crit = crit
         self.goal = goal
+        self.initial = initial  # the row's extra initial atoms (VirtualHome: plugged devices, posture)
         self.inst: dict[tuple, float] = {}  # plan (mode goal: plan, env) -> R_inst for this row
 
 
@@ -230,15 +231,17 @@ class RewardScorer:
             out.append((crit["subtask"], args))
         return tuple(out)
 
-    def _target(self, gt_plan: Any, critical: Any, task_type: str | None, goal: Any = None) -> _Target:
+    def _target(self, gt_plan: Any, critical: Any, task_type: str | None, goal: Any = None,
+                initial: Any = None) -> _Target:
         gt_items = tuple(gt_plan or ())
         crit_items = None if critical is None else tuple(critical)
         goal_key = goal if goal is None or type(goal) is str else json.dumps(goal, sort_keys=True)
+        initial_key = initial if initial is None or type(initial) is str else json.dumps(initial)
         try:
-            key = (gt_items, crit_items, task_type, goal_key)
+            key = (gt_items, crit_items, task_type, goal_key, initial_key)
             hash(key)
         except TypeError:
-            key = (json.dumps(gt_items), json.dumps(crit_items), task_type, goal_key)
+            key = (json.dumps(gt_items), json.dumps(crit_items), task_type, goal_key, initial_key)
         target = self._targets.get(key)
         if target is None:
             if len(self._targets) > 65_536:
@@ -254,17 +257,19 @@ class RewardScorer:
                         crit.append((s.action, tuple(None if a in ("_", "*") else a for a in s.args)))
                 crit = tuple(crit)
             atoms = () if goal_key is None else tuple(GoalAtom.from_json(g) for g in json.loads(goal_key))
+            extra = () if initial_key is None else tuple(tuple(a) for a in json.loads(initial_key))
             target = self._targets[key] = _Target(gt, tuple(
                 (action, tuple((i + 1, a) for i, a in enumerate(args) if a is not None),
                  max((i + 1 for i, a in enumerate(args) if a is not None), default=0))
-                for action, args in crit), atoms)
+                for action, args in crit), atoms, extra)
         return target
 
     # ------------------------------------------------------------ hot loop
 
     def score_one(self, completion: Any, env: Any, gt_plan: Any, critical: Any = None,
-                  task_type: str | None = None, goal: Any = None) -> Rewards:
-        return Rewards(*self._score(completion, self._env(env), self._target(gt_plan, critical, task_type, goal)))
+                  task_type: str | None = None, goal: Any = None, initial: Any = None) -> Rewards:
+        return Rewards(*self._score(completion, self._env(env),
+                                    self._target(gt_plan, critical, task_type, goal, initial)))
 
     def _score(self, completion: Any, view: _EnvView, target: _Target) -> tuple[float, float, float, float]:
         text = completion if type(completion) is str else completion_text(completion)
@@ -353,7 +358,7 @@ class RewardScorer:
         share = 0.0
         if mode in GOAL_MODES and target.goal and all(i.node != _BAD for i in plan.infos):
             steps = [Step(i.canon[0], tuple(i.canon[1:])) for i in plan.infos]
-            trace = simulate(self.domain, view.env, steps, target.goal)
+            trace = simulate(self.domain, view.env, steps, target.goal, extra=target.initial)
             if trace.success:
                 return 1.0
             if mode == "goal_share" and trace.executable and trace.goal is not None and trace.goal.units:
@@ -382,21 +387,24 @@ class RewardScorer:
 
     def score_batch(self, completions: Sequence[Any], env_objects: Sequence[Any], gt_plan: Sequence[Any],
                     critical: Sequence[Any] | None = None, task_type: Sequence[Any] | None = None,
-                    goal: Sequence[Any] | None = None) -> list[tuple[float, float, float, float]]:
+                    goal: Sequence[Any] | None = None,
+                    initial: Sequence[Any] | None = None) -> list[tuple[float, float, float, float]]:
         """The four components for each completion; memoised on the identity of the batch (TRL calls each
         reward function with the same lists, so the batch is parsed once)."""
         memo = self._memo
         if memo is not None and memo[0] is completions and memo[1] is env_objects and memo[2] is gt_plan \
-                and memo[3] is critical and memo[4] is task_type and memo[5] is goal:
-            return memo[6]
+                and memo[3] is critical and memo[4] is task_type and memo[5] is goal and memo[6] is initial:
+            return memo[7]
         n = len(completions)
         crit = critical if critical is not None else [None] * n
         types = task_type if task_type is not None else [None] * n
         goals = goal if goal is not None else [None] * n
+        initials = initial if initial is not None else [None] * n
         env_of, target_of, score = self._env, self._target, self._score
-        out = [score(c, env_of(e), target_of(g, k, t, o))
-               for c, e, g, k, t, o in zip(completions, env_objects, gt_plan, crit, types, goals, strict=True)]
-        self._memo = (completions, env_objects, gt_plan, critical, task_type, goal, out)
+        out = [score(c, env_of(e), target_of(g, k, t, o, x))
+               for c, e, g, k, t, o, x in zip(completions, env_objects, gt_plan, crit, types, goals, initials,
+                                              strict=True)]
+        self._memo = (completions, env_objects, gt_plan, critical, task_type, goal, initial, out)
         return out
 
     def totals(self, completions: Sequence[Any], env_objects: Sequence[Any], gt_plan: Sequence[Any],
@@ -418,14 +426,16 @@ class RewardFunction:
     def __call__(self, prompts: Sequence[Any] | None = None, completions: Sequence[Any] = (),
                  env_objects: Sequence[Any] | None = None, gt_plan: Sequence[Any] | None = None,
                  critical: Sequence[Any] | None = None, task_type: Sequence[Any] | None = None,
-                 goal: Sequence[Any] | None = None, **kwargs: Any) -> list[float]:
+                 goal: Sequence[Any] | None = None, initial: Sequence[Any] | None = None,
+                 **kwargs: Any) -> list[float]:
         n = len(completions)
         if env_objects is None:
             raise ValueError(f"{self.__name__}: the dataset needs an 'env_objects' column")
         if gt_plan is None:
             gt_plan = [()] * n
         i = self.index
-        return [s[i] for s in self.scorer.score_batch(completions, env_objects, gt_plan, critical, task_type, goal)]
+        return [s[i] for s in self.scorer.score_batch(completions, env_objects, gt_plan, critical, task_type, goal,
+                                                      initial)]
 
     def __repr__(self) -> str:
         return f"<reward {self.__name__} ({self.scorer.inst_mode})>"

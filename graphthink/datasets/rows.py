@@ -46,6 +46,9 @@ class Row(BaseModel):
     goal: list[dict]  # GoalAtom.to_json(): predicate, args, count, positive
     horizon: int
     task_args: dict[str, str]
+    # atoms that hold at the start beyond the scene's objects (VirtualHome: plugged devices, the agent's posture);
+    # what the planner is given as its extra state, and what simulating the goal starts from
+    initial: list[list[str]] = []
 
     @field_validator("goal")
     @classmethod
@@ -59,6 +62,9 @@ class Row(BaseModel):
 
     def goal_atoms(self) -> list[GoalAtom]:
         return [GoalAtom.from_json(g) for g in self.goal]
+
+    def initial_atoms(self) -> tuple[tuple[str, ...], ...]:
+        return tuple(tuple(a) for a in self.initial)
 
 
 def write_rows(path: str | Path, rows: Iterable[Row]) -> int:

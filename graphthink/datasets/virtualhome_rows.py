@@ -201,7 +201,8 @@ def to_row(domain: Domain, domain_path: str, task: VHTask, row_id: str,
                floor_plan=SCENE.removesuffix("_graph"), seed=0, instruction=task.instruction,
                env_objects=shown.env_objects, gt_plan=[s.text() for s in steps],
                critical=critical_steps(domain, steps, [g.atom for g in goal if g.positive]),
-               goal=[g.to_json() for g in goal], horizon=len(steps), task_args={})
+               goal=[g.to_json() for g in goal], horizon=len(steps), task_args={},
+               initial=[list(a) for a in shown.initial])
 
 
 def train_sources(domain: Domain, augment: bool = True) -> Iterator[tuple[Source, tuple[Step, ...] | None]]:

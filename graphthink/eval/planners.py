@@ -123,9 +123,10 @@ def run_planner(planner: Any, row: Row) -> tuple[list[Step], Any, float]:
 
 def run_planner_many(planner: Any, rows: Sequence[Row]) -> list[tuple[list[Step], Any, float]]:
     """run_planner for several rows; an LLM planner plans them in one batch (`plan_many`)."""
-    if len(rows) > 1 and hasattr(planner, "plan_many"):
+    if hasattr(planner, "plan_many") and (len(rows) > 1 or any(r.initial for r in rows)):  # rows' extra state
         t0 = time.perf_counter()
-        results = planner.plan_many([(r.instruction, r.env_objects) for r in rows], batch_size=len(rows))
+        results = planner.plan_many([(r.instruction, r.env_objects) for r in rows], batch_size=len(rows),
+                                    extra_states=[r.initial_atoms() for r in rows])
         share = (time.perf_counter() - t0) / len(rows)
         return [(_steps(res), res, share) for res in results]
     out = []

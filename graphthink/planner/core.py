@@ -112,13 +112,17 @@ class Planner:
         return self.plan_many([(instruction, env_objects)], extra_state=extra_state)[0]
 
     def plan_many(self, tasks: Sequence[tuple[str, Mapping[str, Iterable[str]]]], batch_size: int = 1,
-                  extra_state: Iterable[tuple[str, ...]] = ()) -> list[PlanResult]:
+                  extra_state: Iterable[tuple[str, ...]] = (),
+                  extra_states: Sequence[Iterable[tuple[str, ...]]] | None = None) -> list[PlanResult]:
         """Plan several (instruction, env_objects) tasks; the loop runs in lock-step so that the generations of
-        up to `batch_size` tasks share one batched backend call (each with its own constraint)."""
-        extra = tuple(extra_state)
+        up to `batch_size` tasks share one batched backend call (each with its own constraint). `extra_state`
+        holds for every task; `extra_states`, one per task, for that task alone."""
+        shared = tuple(extra_state)
+        extras = [shared + tuple(e) for e in extra_states] if extra_states is not None else [shared] * len(tasks)
         envs = [{c: list(v) for c, v in env.items()} for _, env in tasks]
         bases = [self.prompts.build(instr, env) for (instr, _), env in zip(tasks, envs, strict=True)]
-        constraints = [self.constraint(env, extra) if self.constrained else None for env in envs]
+        constraints = [self.constraint(env, extra) if self.constrained else None
+                       for env, extra in zip(envs, extras, strict=True)]
         prompts = list(bases)
         attempts: list[list[Attempt]] = [[] for _ in tasks]
         spent = [0.0] * len(tasks)
@@ -133,9 +137,9 @@ class Planner:
                 dt = (time.perf_counter() - t1) / len(group)
                 for i, output in zip(group, outputs, strict=True):
                     output = output if isinstance(output, str) else str(output)
-                    output = self._close_loop(output, envs[i], extra)
+                    output = self._close_loop(output, envs[i], extras[i])
                     t2 = time.perf_counter()
-                    ver = verify_completion(self.domain, parse_completion(output), envs[i], extra)
+                    ver = verify_completion(self.domain, parse_completion(output), envs[i], extras[i])
                     took = dt + time.perf_counter() - t2
                     spent[i] += took
                     attempts[i].append(Attempt(len(prompts[i]), output, ver, took))

@@ -91,8 +91,9 @@ def grpo_dataset(domain: Domain, rows: list[dict[str, Any]], strategy: str = "ta
         rec["critical"] = _step_texts(row["critical"]) if row.get("critical") is not None else None
         rec["task_type"] = row.get("task_type")
         rec["goal"] = json.dumps(row["goal"], sort_keys=True) if row.get("goal") else None  # R_inst mode `goal`
+        rec["initial"] = json.dumps(row["initial"]) if row.get("initial") else None  # the goal's starting state
         records.append(rec)
-    for column in ("critical", "goal"):
+    for column in ("critical", "goal", "initial"):
         if all(r[column] is None for r in records):
             for r in records:
                 del r[column]

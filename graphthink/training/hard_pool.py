@@ -27,7 +27,7 @@ def failed_rows(domain: Domain, rows: Sequence[Row], planner: Any, batch_size: i
     for start in range(0, len(rows), batch_size):
         chunk = rows[start:start + batch_size]
         for row, (steps, _res, _s) in zip(chunk, run_planner_many(planner, chunk), strict=True):
-            if not simulate(domain, row.env_objects, steps, row.goal_atoms()).success:
+            if not simulate(domain, row.env_objects, steps, row.goal_atoms(), extra=row.initial_atoms()).success:
                 failed += 1
                 yield row
         bar.update(len(chunk))

@@ -13,9 +13,12 @@ from typing import Any
 
 from graphthink.planner.backends import MIN_SHARED_PREFIX, shared_prefix
 
+MIN_SHARED_FRACTION = 0.5  # bench/sft_step.py: the compact prompt shares 39 of 184 tokens and runs 0.92x shared
+
 
 def prefix_length(input_ids, labels) -> int:
-    """How many leading tokens every row shares and none of them is scored on (0 when too few to pay off).
+    """How many leading tokens every row shares and none of them is scored on (0 when too few to pay off: under
+    `MIN_SHARED_PREFIX` tokens or under `MIN_SHARED_FRACTION` of the batch's width).
 
     The shared span stops one token before the first scored token of any row: that token's prediction comes from
     the position before it, which must run with the row's own tokens."""
@@ -24,7 +27,8 @@ def prefix_length(input_ids, labels) -> int:
     scored = (labels != -100).any(0).nonzero()
     first_scored = int(scored[0]) if scored.numel() else input_ids.shape[1]
     shared = min(shared_prefix(input_ids.tolist()), first_scored - 1)
-    return shared if shared >= MIN_SHARED_PREFIX else 0
+    pays = shared >= MIN_SHARED_PREFIX and shared >= MIN_SHARED_FRACTION * input_ids.shape[1]
+    return shared if pays else 0
 
 
 def shared_prefix_loss(model, inputs: dict[str, Any]):

@@ -61,3 +61,12 @@ def test_shared_prefix_loss_and_gradients_equal_the_plain_forward(bundled_lm, al
     for name, grad in plain_grads.items():
         assert torch.allclose(grad, shared_grads[name], atol=1e-4, rtol=1e-3), name
     assert any(g.abs().sum() > 0 for n, g in shared_grads.items() if "layers.0." in n)  # through the prefix too
+
+
+def test_a_short_shared_prefix_is_not_worth_a_second_pass():
+    import torch
+
+    from graphthink.training.prefix_loss import prefix_length
+
+    ids = torch.tensor([[*range(20), *range(100, 160)], [*range(20), *range(200, 260)]])  # 20 of 80 shared
+    assert prefix_length(ids, torch.full_like(ids, -100)) == 0
