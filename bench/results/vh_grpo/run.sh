@@ -18,4 +18,4 @@ G=$R/grpo$([ "$INST" = goal ] || echo "-$INST")
 [ -d $G/adapter ] || $GT train --config configs/grpo_virtualhome.yaml --domain domains/virtualhome.gt \
     --inst-mode $INST --dataset $R/data/pool.jsonl --output $G
 $GT eval --env virtualhome --planner llm --model $G/adapter --state-aware --threads 2 \
-    --report out/vh_$(basename $G)
+    --report ${OUT:-out/$(basename $R)-$(basename $G)}
