@@ -71,7 +71,11 @@ def main() -> int:
              "| model | exact | literal F1 | degenerate | s/proposal (median) |", "|---|---|---|---|---|"]
     details = []
     for model in args.model or ["base"]:
-        backend = make_backend("transformers", model)
+        try:
+            backend = make_backend("transformers", model)
+        except (OSError, RuntimeError, ValueError) as err:  # graphthink.models.ModelError is a RuntimeError
+            print(f"error: {str(err).strip().splitlines()[0]}", file=sys.stderr)
+            return 2
         exact = tp = proposed = declared = bad = 0
         seconds = []
         for i, (sub, skill) in enumerate(cases):
