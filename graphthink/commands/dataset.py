@@ -1,4 +1,4 @@
-"""`graphthink dataset alfred|long|novel|composed|virtualhome --out FILE`: generate a JSONL task set (schema:
+"""`graphthink dataset alfred|long|novel|composed|virtualhome|skill --out FILE`: generate a JSONL task set (schema:
 docs/datasets.md)."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from dataclasses import replace
 from pathlib import Path
 from types import FrameType
 
-NAMES = ("alfred", "long", "novel", "composed", "virtualhome")
+NAMES = ("alfred", "long", "novel", "composed", "virtualhome", "skill")
 
 
 # composed-only options and their defaults (the parser's and _misplaced's one source)
@@ -26,7 +26,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "(7-12 subtasks); novel: 10 types with alfred_novel.gt's new skills; composed: 2-3 of the 7 "
                    "types joined in one train-scene task (training data); virtualhome: the VirtualHome train side "
                    "(annotated programs, programs with goals derived in the simulator, augmented variants) or its "
-                   "test split as it is")
+                   "test split as it is; skill: rows for the task types a domain extending virtualhome.gt adds "
+                   "(--domain, required), over the train programs' scenes (examples/new_skill)")
     p.add_argument("--out", required=True, help="output JSONL file (written atomically)")
     p.add_argument("--split", default=None, choices=("train", "valid_seen", "valid_unseen", "test"),
                    help="alfred: ALFRED split (default train), scenes as ALFRED splits them; virtualhome: train "
@@ -34,7 +35,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-augment", action="store_true", help="virtualhome train: no augmented variants")
     p.add_argument("--domain", default=None,
                    help="virtualhome train: write the plans in this cross-domain layer's subtasks (e.g. "
-                        "domains/alfred_virtualhome.gt), keeping those that still reach the goal")
+                        "domains/alfred_virtualhome.gt), keeping those that still reach the goal; skill: the "
+                        "domain whose new task types to write")
+    p.add_argument("--hold-out", default="", metavar="CLASSES",
+                   help="skill: object classes never bound (comma-separated), to test the skill on them later")
     p.add_argument("--n", type=int, default=None, help="number of tasks (default: 3500 / 820 / 821, long 1396, "
                    "novel 400)")
     p.add_argument("--seed", type=int, default=0, help="generation seed (same seed, same file)")
@@ -81,6 +85,10 @@ def _misplaced(args: argparse.Namespace) -> str | None:
         return "--tools"
     if args.kind != "virtualhome" and args.no_augment:
         return "--no-augment"
+    if args.kind != "skill" and args.hold_out:
+        return "--hold-out"
+    if args.kind == "skill" and (args.tools is not None or args.split is not None):
+        return "--tools" if args.tools is not None else "--split"
     return None
 
 
@@ -96,6 +104,8 @@ def run(args: argparse.Namespace) -> int:
         return 2
     if args.kind == "virtualhome":
         return _virtualhome(args)
+    if args.kind == "skill":
+        return _skill(args)
     if args.domain is not None:
         print("graphthink dataset: error: --domain applies to 'virtualhome' only", file=sys.stderr)
         return 2
@@ -173,4 +183,39 @@ def _virtualhome(args: argparse.Namespace) -> int:
         print("interrupted", file=sys.stderr)
         return 130
     print(f"wrote {count} VirtualHome {split} tasks to {args.out}")
+    return 0
+
+
+def _skill(args: argparse.Namespace) -> int:
+    from itertools import islice
+
+    from graphthink.datasets.rows import write_rows
+    from graphthink.datasets.skill_rows import SkillError, new_task_types, skill_rows
+    from graphthink.domain import load_domain
+
+    if args.domain is None:
+        print("graphthink dataset: error: skill needs --domain, the domain that adds the skill (e.g. "
+              "examples/new_skill/virtualhome_dress.gt)", file=sys.stderr)
+        return 2
+    if Path(args.out).is_dir():
+        print(f"graphthink dataset: error: --out {args.out}: is a directory; give a .jsonl file path", file=sys.stderr)
+        return 2
+    try:
+        domain, base = load_domain(args.domain), load_domain("domains/virtualhome.gt")
+        new_task_types(domain, base)
+    except SkillError as e:
+        print(f"graphthink dataset: error: {e}", file=sys.stderr)
+        return 2
+    out = skill_rows(domain, args.domain, base, hold_out=[c for c in args.hold_out.split(",") if c],
+                     seed=args.seed, progress=not args.quiet)
+    try:
+        count = write_rows(args.out, out if args.n is None else islice(out, args.n))
+    except KeyboardInterrupt:  # Ctrl-C or SIGTERM: write_rows has removed its temporary file
+        print("interrupted", file=sys.stderr)
+        return 130
+    if count == 0:
+        print(f"graphthink dataset: error: no row of {args.domain}'s new task types reaches its goal in the "
+              "train scenes; check the task's critical subtasks and goal", file=sys.stderr)
+        return 1
+    print(f"wrote {count} skill rows to {args.out}")
     return 0
