@@ -190,7 +190,7 @@ def _skill(args: argparse.Namespace) -> int:
     from itertools import islice
 
     from graphthink.datasets.rows import write_rows
-    from graphthink.datasets.skill_rows import SkillError, new_task_types, skill_rows
+    from graphthink.datasets.skill_rows import SkillError, check_hold_out, new_task_types, skill_rows
     from graphthink.domain import load_domain
 
     if args.domain is None:
@@ -202,12 +202,12 @@ def _skill(args: argparse.Namespace) -> int:
         return 2
     try:
         domain, base = load_domain(args.domain), load_domain("domains/virtualhome.gt")
-        new_task_types(domain, base)
+        hold_out = [c for c in args.hold_out.split(",") if c]
+        check_hold_out(domain, new_task_types(domain, base), hold_out)
     except SkillError as e:
         print(f"graphthink dataset: error: {e}", file=sys.stderr)
         return 2
-    out = skill_rows(domain, args.domain, base, hold_out=[c for c in args.hold_out.split(",") if c],
-                     seed=args.seed, progress=not args.quiet)
+    out = skill_rows(domain, args.domain, base, hold_out=hold_out, seed=args.seed, progress=not args.quiet)
     try:
         count = write_rows(args.out, out if args.n is None else islice(out, args.n))
     except KeyboardInterrupt:  # Ctrl-C or SIGTERM: write_rows has removed its temporary file

@@ -54,6 +54,17 @@ def new_task_types(domain: Domain, base: Domain) -> tuple[TaskType, ...]:
     return new
 
 
+def check_hold_out(domain: Domain, tasks: Iterable[TaskType], hold_out: Iterable[str]) -> None:
+    """Refuse a held-out name no parameter of `tasks` could bind (a typo would otherwise hold out nothing)."""
+    members = {m.name: set(m.members) for m in domain.metaclasses}
+    bindable = {o for t in tasks for p in t.params for c in p.classes for o in members.get(c, ())}
+    unknown = sorted(set(hold_out) - bindable)
+    if unknown:
+        near = ", ".join(sorted(bindable)[:12])
+        raise SkillError(f"--hold-out {','.join(unknown)}: not an object class the new task types bind "
+                         f"(they bind: {near}{', ...' if len(bindable) > 12 else ''})")
+
+
 def _rng(*parts: object) -> random.Random:
     return random.Random(zlib.crc32("|".join(map(str, parts)).encode()))
 

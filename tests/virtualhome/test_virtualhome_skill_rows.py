@@ -80,3 +80,13 @@ def test_cli_writes_rows_and_refuses_a_missing_domain(tmp_path, capsys):
                  "--out", str(tmp_path / "base.jsonl")]) == 2
     assert "declares no task type beyond" in capsys.readouterr().err
     assert not (tmp_path / "base.jsonl").exists()
+
+
+def test_a_hold_out_no_task_binds_is_refused(tmp_path, capsys):
+    from graphthink.cli import main
+
+    out = tmp_path / "typo.jsonl"
+    assert main(["dataset", "skill", "--domain", str(DRESS), "--hold-out", "headst", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "--hold-out headst: not an object class" in err and "headset" in err
+    assert not out.exists()
