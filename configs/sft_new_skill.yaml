@@ -1,4 +1,5 @@
-# Teach the VirtualHome planner a new skill (examples/new_skill: Dress): continues
+# Teach a trained planner a new skill (examples/new_skill: Dress; bench/results/novel_skills: ALFRED with
+# --init-adapter models/graphthink-alfred-135m): continues
 # models/graphthink-virtualhome-135m (init_adapter) on the skill's rows (`graphthink dataset skill`) mixed with a
 # quarter of its own train rows (replay, so the old tasks are not forgotten). As sft_virtualhome_cpu.yaml, with a
 # lower learning rate for a warm start. Recipe: examples/new_skill/train.sh.

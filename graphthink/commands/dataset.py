@@ -190,8 +190,16 @@ def _skill(args: argparse.Namespace) -> int:
     from itertools import islice
 
     from graphthink.datasets.rows import write_rows
-    from graphthink.datasets.skill_rows import SkillError, check_hold_out, new_task_types, skill_rows
-    from graphthink.domain import load_domain
+    from graphthink.datasets.skill_rows import (
+        BASES,
+        SkillError,
+        alfred_skill_rows,
+        base_of,
+        check_hold_out,
+        new_task_types,
+        skill_rows,
+    )
+    from graphthink.domain import load_domain, resource
 
     if args.domain is None:
         print("graphthink dataset: error: skill needs --domain, the domain that adds the skill (e.g. "
@@ -200,16 +208,28 @@ def _skill(args: argparse.Namespace) -> int:
     if Path(args.out).is_dir():
         print(f"graphthink dataset: error: --out {args.out}: is a directory; give a .jsonl file path", file=sys.stderr)
         return 2
+    if args.n is not None and args.n < 1:
+        print(f"graphthink dataset: error: --n {args.n}: must be at least 1", file=sys.stderr)
+        return 2
+    hold_out = [c for c in args.hold_out.split(",") if c]
     try:
-        domain, base = load_domain(args.domain), load_domain("domains/virtualhome.gt")
-        hold_out = [c for c in args.hold_out.split(",") if c]
-        check_hold_out(domain, new_task_types(domain, base), hold_out)
+        domain = load_domain(args.domain)
+        which = base_of(domain)
+        base = load_domain(resource(BASES[which]))
+        tasks = new_task_types(domain, base)
+        if which == "alfred" and hold_out:
+            raise SkillError("--hold-out applies to VirtualHome skills; ALFRED's generator binds objects per scene")
+        check_hold_out(domain, tasks, hold_out)
     except SkillError as e:
         print(f"graphthink dataset: error: {e}", file=sys.stderr)
         return 2
-    out = skill_rows(domain, args.domain, base, hold_out=hold_out, seed=args.seed, progress=not args.quiet)
+    if which == "alfred":
+        out = alfred_skill_rows(domain, args.domain, args.n or 50 * len(tasks), args.seed, progress=not args.quiet)
+    else:
+        out = skill_rows(domain, args.domain, base, hold_out=hold_out, seed=args.seed, progress=not args.quiet)
+        out = out if args.n is None else islice(out, args.n)
     try:
-        count = write_rows(args.out, out if args.n is None else islice(out, args.n))
+        count = write_rows(args.out, out)
     except KeyboardInterrupt:  # Ctrl-C or SIGTERM: write_rows has removed its temporary file
         print("interrupted", file=sys.stderr)
         return 130

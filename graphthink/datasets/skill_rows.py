@@ -1,15 +1,20 @@
 """Training rows for a new skill: the task types a domain adds to domains/virtualhome.gt (examples/new_skill's
-`get_dressed`), over the scenes of VirtualHome's train-split programs.
+`get_dressed`) or to domains/alfred.gt (alfred_novel.gt's), over train-side scenes only.
 
     graphthink dataset skill --domain examples/new_skill/virtualhome_dress.gt --out data/dress.jsonl
+    graphthink dataset skill --domain domains/alfred_novel.gt --n 400 --out data/novel_skills.jsonl
 
-For each new task type and each train program's start graph (the same house in the state that program starts
-from), the task is bound to objects of the scene with its parameters' meta-classes; its instruction is one of
-the task's `say` lines, its plan its critical subtasks bound to those objects. A row is kept only if that plan
-reaches the task's goal in the domain's semantics and executes in the simulator. Its goal (EAI style) is then
-derived from what the executed script changes in the scene graph (`virtualhome_rows.derive_goal`), as for the
-unannotated programs. Test-split programs' graphs are never used, and `hold_out` classes are never bound, so a
-planner trained on these rows can be tested on an object it never saw the skill applied to.
+ALFRED: the datasets' generator (`generators.generate`) over ALFRED's train scenes, the new task types in turn,
+placements drawn apart from every evaluation set's.
+
+VirtualHome: for each new task type and each train program's start graph (the same house in the state that
+program starts from), the task is bound to objects of the scene with its parameters' meta-classes; its
+instruction is one of the task's `say` lines, its plan its critical subtasks bound to those objects. A row is
+kept only if that plan reaches the task's goal in the domain's semantics and executes in the simulator. Its
+goal (EAI style) is then derived from what the executed script changes in the scene graph
+(`virtualhome_rows.derive_goal`), as for the unannotated programs. Test-split programs' graphs are never used,
+and `hold_out` classes are never bound, so a planner trained on these rows can be tested on an object it never
+saw the skill applied to.
 """
 
 from __future__ import annotations
@@ -21,10 +26,12 @@ from itertools import product
 
 from tqdm import tqdm
 
+from graphthink.datasets.generators import Spec, generate, split_floor_plans
 from graphthink.datasets.rows import Row
 from graphthink.datasets.tasks import TaskInstance
 from graphthink.datasets.virtualhome import load_tasks, split
 from graphthink.datasets.virtualhome_rows import _task, derive_goal, to_row
+from graphthink.domain import load_domain, resource
 from graphthink.envs.virtualhome.goals import Goal
 from graphthink.envs.virtualhome.resources import load_graphs
 from graphthink.envs.virtualhome.runner import run_plan
@@ -36,17 +43,39 @@ from gtdomain.ir import Domain, Param, TaskType
 NO_GOAL = Goal.from_vh_goal({"goal": [], "actions": []})
 
 
+BASES = {"alfred": "domains/alfred.gt", "virtualhome": "domains/virtualhome.gt"}
+
+
 class SkillError(ValueError):
     """The domain adds no task type to its base, or a task type cannot be turned into rows."""
 
 
+def base_of(domain: Domain) -> str:
+    """Which shipped domain `domain` extends (`alfred` or `virtualhome`): the one whose subtasks it all has."""
+    for name, path in BASES.items():
+        if set(load_domain(resource(path)).subtask_by_name) <= set(domain.subtask_by_name):
+            return name
+    raise SkillError(f"domain '{domain.name}' extends neither {' nor '.join(BASES.values())}: skill rows are "
+                     "written for a domain that adds task types to one of them")
+
+
+def alfred_skill_rows(domain: Domain, domain_path: str, n: int, seed: int = 0,
+                      progress: bool = False) -> Iterator[Row]:
+    """`n` rows of the ALFRED-based `domain`'s new task types on ALFRED's train scenes."""
+    types = tuple(t.name for t in new_task_types(domain, load_domain(resource(BASES["alfred"]))))
+    return generate(Spec("skill", domain_path, types, split_floor_plans("train")), n, seed, progress=progress)
+
+
 def new_task_types(domain: Domain, base: Domain) -> tuple[TaskType, ...]:
-    """The task types `domain` declares that `base` does not; a task with a critical step whose argument the
-    task does not bind (`_`) is refused: its plan would need a search this generator does not do."""
+    """The task types `domain` declares that `base` does not. For VirtualHome, a task with a critical step whose
+    argument the task does not bind (`_`) is refused: its plan would need a search that generator does not do
+    (ALFRED's generator searches for every plan)."""
     new = tuple(t for t in domain.tasks if t.name not in base.task_by_name)
     if not new:
         raise SkillError(f"domain '{domain.name}' declares no task type beyond '{base.name}': add a `task` that "
                          "uses the new skill (see examples/new_skill/virtualhome_dress.gt)")
+    if base.name != "virtualhome":
+        return new
     for t in new:
         if not t.critical or any(a.kind == "any" for c in t.critical for a in c.args):
             raise SkillError(f"task '{t.name}': its critical subtasks must name every argument (no `_`), since "
