@@ -30,7 +30,7 @@ from graphthink.datasets.generators import Spec, generate, split_floor_plans
 from graphthink.datasets.rows import Row
 from graphthink.datasets.tasks import TaskInstance
 from graphthink.datasets.virtualhome import load_tasks, split
-from graphthink.datasets.virtualhome_rows import _task, derive_goal, to_row
+from graphthink.datasets.virtualhome_rows import derive_goal, program_task, to_row
 from graphthink.domain import load_domain, resource
 from graphthink.envs.virtualhome.goals import Goal
 from graphthink.envs.virtualhome.resources import load_graphs
@@ -140,7 +140,7 @@ def skill_rows(domain: Domain, domain_path: str, base: Domain, per_binding: int 
                     continue
                 spoken = {k: v.replace("_", " ") for k, v in args.items()}
                 instruction = TaskInstance(task, spoken).instruction(_rng(seed, task.name, program.id, key))
-                vh = _task(program.id, task.description or task.name, instruction, run.script, goal)
+                vh = program_task(program.id, task.description or task.name, instruction, run.script, goal)
                 row = to_row(domain, domain_path, vh, f"skill-{n:04d}-{task.name}-{program.id}", steps)
                 done[key] = done.get(key, 0) + 1
                 n += 1

@@ -88,7 +88,8 @@ def derive_goal(program: Sequence[str], graph: dict) -> dict | None:
     return {"goal": goal, "actions": actions}
 
 
-def _task(pid: str, family: str, instruction: str, program: tuple[str, ...], goal: dict) -> VHTask:
+def program_task(pid: str, family: str, instruction: str, program: tuple[str, ...], goal: dict) -> VHTask:
+    """A task in program `pid`'s scene: `program` (script lines) abstracted into virtualhome.gt subtasks."""
     ab = abstract_program(program, *rooms_of(load_graphs(pid)["init_graph"]))
     return VHTask(id=pid, family=family, instruction=instruction, program=program,
                   gt_plan=tuple(s.text() for s in ab.steps), dropped=ab.dropped, goal=goal, objects=ab.objects)
@@ -108,7 +109,7 @@ def unannotated_tasks(exclude_scripts: set[tuple[str, ...]]) -> Iterator[VHTask]
         goal = derive_goal(script, load_graphs(pid)["init_graph"])
         if goal is not None:
             text = f"{name.strip()}. {description.strip()}" if description.strip() else f"{name.strip()}."
-            yield _task(pid, name.strip(), text, script, goal)
+            yield program_task(pid, name.strip(), text, script, goal)
 
 
 def _properties(graph: dict) -> dict[str, frozenset[str]]:
@@ -145,7 +146,7 @@ def swap_class(task: VHTask) -> VHTask | None:
             continue
         instruction = re.sub(rf"\b{re.escape(spoken)}\b", new.replace("_", " "), task.instruction,
                              flags=re.IGNORECASE)
-        return _task(task.id, task.family, instruction, program, goal)
+        return program_task(task.id, task.family, instruction, program, goal)
     return None
 
 
