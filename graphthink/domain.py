@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 from compiler import Severity, compile_file
 from gtdomain.ir import Domain
@@ -21,6 +23,12 @@ def resource(relpath: str | Path) -> Path:
 
 
 DEFAULT_DOMAIN = resource("domains/alfred.gt")
+
+
+def row_domain(row: Mapping[str, Any]) -> str:
+    """The domain a dataset row was written for: its `domain` field (a repository path such as
+    `domains/virtualhome.gt`), domains/alfred.gt where absent."""
+    return row.get("domain") or "domains/alfred.gt"
 
 
 @lru_cache(maxsize=16)

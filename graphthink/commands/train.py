@@ -11,7 +11,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("train", help="train the planner: SFT on GT plans, GRPO with the task-graph rewards",
                               description="Train the planner: SFT (TRL SFTTrainer) or GRPO with the task-graph "
                                           "rewards (TRL GRPOTrainer), as the config's `stage` says.")
-    p.add_argument("--domain", default=None, help="a .gt file, build dir or IR JSON (default: domains/alfred.gt)")
+    p.add_argument("--domain", default=None,
+                   help="a .gt file, build dir or IR JSON that prompts every row (default: each row's own `domain`, "
+                        "domains/alfred.gt where absent; GRPO: the one domain the rows name)")
     p.add_argument("--dataset", required=True, action="append",
                    help="training rows (JSONL: instruction, env_objects, gt_plan, ...); repeat to join sets")
     p.add_argument("--config", required=True, help="training config (YAML or JSON), e.g. configs/cpu_smoke.yaml")
@@ -64,13 +66,27 @@ def run(args: argparse.Namespace) -> int:
         if not Path(config.init_adapter).is_dir():
             raise ModelError(f"{config.init_adapter}: no such adapter directory (an SFT run's adapter/)")
         check_adapter(Path(config.init_adapter))
-    domain = load_domain(args.domain)
     rows = [r for path in args.dataset for r in load_rows(path)]
     label = " + ".join(args.dataset)
     if config.stage == "sft":
+        domain = load_domain(args.domain) if args.domain is not None else None  # None: each row its own
         result = train_sft(domain, rows, config, args.output, resume=args.resume, dataset_label=label)
     else:
-        result = train(domain, rows, config, args.output, resume=args.resume, dataset_label=label)
+        result = train(_grpo_domain(args.domain, rows), rows, config, args.output, resume=args.resume,
+                       dataset_label=label)
     print(f"trained {result.steps} steps -> {result.model_dir} (metrics {result.metrics}"
           + (f", plot {result.plot})" if result.plot else ")"), file=sys.stderr)
     return 0
+
+
+def _grpo_domain(path: str | None, rows: list[dict]):
+    """GRPO's rewards check plans against one domain: `--domain`, else the one domain the rows name."""
+    from graphthink.domain import load_domain, resource, row_domain
+
+    if path is not None:
+        return load_domain(path)
+    named = sorted({row_domain(r) for r in rows})
+    if len(named) > 1:
+        raise ValueError(f"GRPO trains on one domain, and the rows name {len(named)}: {', '.join(named)}; "
+                         "pass --domain, or train each domain's rows in its own run")
+    return load_domain(resource(named[0]))

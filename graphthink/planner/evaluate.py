@@ -18,7 +18,7 @@ import statistics
 import sys
 from pathlib import Path
 
-from graphthink.domain import load_domain, resource
+from graphthink.domain import load_domain, resource, row_domain
 from graphthink.eval.judge import Judgement, judge
 from graphthink.eval.judge import summarize as summarize_judgements
 from graphthink.planner.backends import Backend
@@ -41,7 +41,7 @@ def evaluate(backend: Backend, rows: list[dict], strategy: str, constrained: boo
 
     by_domain: dict[str, list[int]] = {}
     for i, row in enumerate(rows):
-        by_domain.setdefault(row.get("domain") or "domains/alfred.gt", []).append(i)
+        by_domain.setdefault(row_domain(row), []).append(i)
     out: list[dict] = [{} for _ in rows]
     bar = tqdm(total=len(rows), desc=f"{strategy}/{'constrained' if constrained else 'free'}", disable=not progress,
                file=sys.stderr)

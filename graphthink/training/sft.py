@@ -18,6 +18,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from graphthink.domain import load_domain, resource, row_domain
 from graphthink.plan import Step, format_answer
 from graphthink.planner.prompting import PromptBuilder
 from graphthink.training.config import TrainConfig
@@ -61,20 +62,25 @@ def _trainer_class():
     return CpuSFTTrainer
 
 
-def sft_records(domain: Domain, rows: list[dict[str, Any]], strategy: str, seed: int = 0,
+def sft_records(domain: Domain | None, rows: list[dict[str, Any]], strategy: str, seed: int = 0,
                 max_rows: int | None = None) -> list[dict[str, Any]]:
-    """Conversational prompt-completion records (shuffled with `seed`, the first `max_rows` kept)."""
+    """Conversational prompt-completion records (shuffled with `seed`, the first `max_rows` kept). `domain`
+    prompts every row; None prompts each row in its own domain (`row_domain`), as evaluation does, so one run can
+    train one adapter on several domains."""
     rows = list(rows)
     random.Random(seed).shuffle(rows)
     if max_rows is not None:
         rows = rows[:max_rows]
-    builder = PromptBuilder(domain, strategy)
+    builders: dict[str, PromptBuilder] = {}
     out = []
     for row in rows:
         steps = [Step.parse(s) if isinstance(s, str) else None for s in row["gt_plan"]]
         if any(s is None for s in steps):
             raise ValueError(f"row {row.get('id', '?')}: gt_plan steps must be texts like 'Action(Arg, ...)'")
-        prompt = builder.build(row["instruction"], row["env_objects"])
+        key = "" if domain is not None else row_domain(row)
+        if key not in builders:
+            builders[key] = PromptBuilder(domain if domain is not None else load_domain(resource(key)), strategy)
+        prompt = builders[key].build(row["instruction"], row["env_objects"])
         out.append({"prompt": [{"role": "user", "content": prompt}],
                     "completion": [{"role": "assistant", "content": format_answer(steps)}]})
     return out
@@ -99,9 +105,10 @@ def save_adapter(model, tokenizer, target: Path, card: dict[str, Any]) -> None:
         raise
 
 
-def train_sft(domain: Domain, rows: list[dict[str, Any]], config: TrainConfig, output: str | Path,
+def train_sft(domain: Domain | None, rows: list[dict[str, Any]], config: TrainConfig, output: str | Path,
               resume: bool = False, dataset_label: str = "") -> TrainResult:
-    """Fine-tune on `rows` and write the adapter, metrics and loss plot under `output`."""
+    """Fine-tune on `rows` and write the adapter, metrics and loss plot under `output` (`domain` None: each row
+    prompted in its own domain, see `sft_records`)."""
     import torch
     from datasets import Dataset
     from peft import LoraConfig
@@ -136,7 +143,8 @@ def train_sft(domain: Domain, rows: list[dict[str, Any]], config: TrainConfig, o
     settings = {**SFT_DEFAULTS, "bf16": bf16_supported(), "use_cpu": not torch.cuda.is_available(),
                 **config.sft, "output_dir": str(out / "checkpoints"), "seed": config.seed}
     args = SFTConfig(**settings)
-    facts = {**config.model_dump(), "stage": "sft", "domain": domain.name, "dataset": dataset_label,
+    domains = domain.name if domain is not None else " + ".join(sorted({row_domain(r) for r in rows}))
+    facts = {**config.model_dump(), "stage": "sft", "domain": domains, "dataset": dataset_label,
              "rows": len(records), "base_model": config.model or f"{DEFAULT_MODEL} (bundled)", "prompt": strategy,
              "sft": settings}
     (out / "train_config.json").write_text(json.dumps(facts, indent=2, default=str), encoding="utf-8")
