@@ -28,7 +28,9 @@ def merge(dirs: list[Path]) -> dict:
     ids = [j.id for j in runs[names[0]]]
     if len(set(ids)) != len(ids):
         raise ValueError("the reports share tasks: merge reports over disjoint slices only")
-    meta = {**parts[0]["meta"], "tasks": len(ids), "merged_from": [str(d) for d in dirs]}
+    datasets = list(dict.fromkeys(str(part["meta"].get("dataset", "?")) for part in parts))
+    meta = {**parts[0]["meta"], "dataset": " + ".join(datasets), "tasks": len(ids),
+            "merged_from": [str(d) for d in dirs]}
     return results(runs, meta)
 
 
