@@ -20,8 +20,8 @@ from typing import Any
 
 from graphthink.domain import load_domain, resource, row_domain
 from graphthink.plan import Step, format_answer
-from graphthink.planner.prompting import PromptBuilder
 from graphthink.training.config import TrainConfig
+from graphthink.training.data import prompt_text
 from graphthink.training.grpo import TrainResult, _latest_checkpoint
 from graphthink.training.metrics import MetricsLog, StopAt, StopFile, plot_loss
 from graphthink.training.prefix_loss import shared_prefix_loss
@@ -71,16 +71,12 @@ def sft_records(domain: Domain | None, rows: list[dict[str, Any]], strategy: str
     random.Random(seed).shuffle(rows)
     if max_rows is not None:
         rows = rows[:max_rows]
-    builders: dict[str, PromptBuilder] = {}
     out = []
     for row in rows:
         steps = [Step.parse(s) if isinstance(s, str) else None for s in row["gt_plan"]]
         if any(s is None for s in steps):
             raise ValueError(f"row {row.get('id', '?')}: gt_plan steps must be texts like 'Action(Arg, ...)'")
-        key = "" if domain is not None else row_domain(row)
-        if key not in builders:
-            builders[key] = PromptBuilder(domain if domain is not None else load_domain(resource(key)), strategy)
-        prompt = builders[key].build(row["instruction"], row["env_objects"])
+        prompt = prompt_text(domain if domain is not None else load_domain(resource(row_domain(row))), row, strategy)
         out.append({"prompt": [{"role": "user", "content": prompt}],
                     "completion": [{"role": "assistant", "content": format_answer(steps)}]})
     return out
