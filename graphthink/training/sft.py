@@ -119,13 +119,13 @@ def train_sft(domain: Domain | None, rows: list[dict[str, Any]], config: TrainCo
     out = Path(output)
     if out.exists() and any(out.iterdir()) and not resume:
         raise FileExistsError(f"{out} is not empty: pass --resume to continue, or choose another --output")
-    out.mkdir(parents=True, exist_ok=True)
     strategy = config.prompt or "compact"
+    records = sft_records(domain, rows, strategy, config.seed, config.max_rows)  # a bad row: nothing written yet
+    out.mkdir(parents=True, exist_ok=True)
     model_dir = resolve_model_dir(config.model)
     tokenizer = AutoTokenizer.from_pretrained(model_dir)
     if tokenizer.pad_token is None:
         tokenizer.pad_token = tokenizer.eos_token
-    records = sft_records(domain, rows, strategy, config.seed, config.max_rows)
     model = AutoModelForCausalLM.from_pretrained(model_dir, dtype=torch.float32)
     peft_config = None
     if config.init_adapter is not None:  # warm start: train an earlier adapter further

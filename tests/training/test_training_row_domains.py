@@ -47,3 +47,14 @@ def test_grpo_refuses_rows_of_two_domains(tmp_path, alfred_rows, capsys):
     err = capsys.readouterr().err
     assert rc != 0 and "one domain" in err and "domains/virtualhome.gt" in err and "--domain" in err
     assert "Traceback" not in err and not out.exists()
+
+
+def test_sft_row_naming_a_missing_domain_fails_cleanly(tmp_path, alfred_rows, capsys):
+    data = tmp_path / "bad.jsonl"
+    data.write_text(json.dumps({**alfred_rows["train"][0], "domain": "domains/no_such.gt"}) + "\n")
+    config = tmp_path / "sft.json"
+    config.write_text(json.dumps({"stage": "sft", "prompt": "compact"}))
+    out = tmp_path / "sft"
+    rc = main(["train", "--config", str(config), "--dataset", str(data), "--output", str(out)])
+    err = capsys.readouterr().err
+    assert rc != 0 and "no_such.gt" in err and "Traceback" not in err and not out.exists()
