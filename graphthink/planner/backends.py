@@ -415,11 +415,11 @@ class TransformersBackend:
         """The batch's KV cache, last-position logits, attention mask and positions after the prompts. A prefix
         every prompt shares (the system turn, a task-graph prompt's graph) runs once and is copied to every row;
         each row's own tokens follow it, padded on their left (the padding sits after the shared prefix)."""
-        from transformers import DynamicCache
+        from graphthink.planner.batch_cache import roomy_cache
 
         torch = self.torch
         shared = min(shared_prefix(encoded), min(len(e) for e in encoded) - 1)
-        cache = DynamicCache()
+        cache = roomy_cache()
         if len(encoded) > 1 and shared >= MIN_SHARED_PREFIX:
             self.model(input_ids=torch.tensor([encoded[0][:shared]]), position_ids=torch.arange(shared)[None],
                        cache=cache, use_cache=True, logits_to_keep=1)
