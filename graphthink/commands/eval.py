@@ -113,7 +113,8 @@ def run(args: argparse.Namespace) -> int:
         if name == "llm":
             backends.append(planner.backend)
         runs[label] = evaluate(domain, rows, planner, progress=not args.quiet, name=label, batch_size=args.batch_size)
-    meta = {"dataset": str(args.dataset), "domain": str(domain_path), "tasks": len(rows), "planners": list(runs)}
+    meta = {"dataset": str(args.dataset), "domain": str(args.domain or rows[0].domain), "tasks": len(rows),
+            "planners": list(runs)}
     res = results(runs, meta)
     if ablations:
         res["ablations"] = _ablations(args, domain, rows, runs, ablations, backends)
