@@ -13,9 +13,11 @@ mkdir -p $R/data
 [ -s $R/data/pool.jsonl ] || $PY scripts/grpo_hard_pool.py $R/data/vh_train.jsonl $R/data/pool.jsonl \
     --model models/graphthink-virtualhome-135m --max-horizon 24
 # INST=goal_share: R_inst credits the share of the goal a plan reaches (the second run)
+# CONFIG=configs/grpo_virtualhome_inst.yaml: R_inst weighted 4x (the third run)
 INST=${INST:-goal}
-G=$R/grpo$([ "$INST" = goal ] || echo "-$INST")
-[ -d $G/adapter ] || $GT train --config configs/grpo_virtualhome.yaml --domain domains/virtualhome.gt \
+CONFIG=${CONFIG:-configs/grpo_virtualhome.yaml}
+G=$R/grpo$([ "$INST" = goal ] || echo "-$INST")$([ "$CONFIG" = configs/grpo_virtualhome.yaml ] || echo "-$(basename $CONFIG .yaml)")
+[ -d $G/adapter ] || $GT train --config $CONFIG --domain domains/virtualhome.gt \
     --inst-mode $INST --dataset $R/data/pool.jsonl --output $G
 $GT eval --env virtualhome --planner llm --model $G/adapter --state-aware --threads 2 \
     --report ${OUT:-out/$(basename $R)-$(basename $G)}
