@@ -1,9 +1,11 @@
-"""The batched decoder's KV cache side by side in one run: transformers' DynamicCache (every appended token
-concatenates the layer's whole cache) against graphthink.planner.batch_cache (appends write in place).
+"""The batched decoder's KV cache side by side in one run: transformers' DynamicCache (each appended token
+concatenates the layer's whole cache; the shared prompt prefix copied to every row), graphthink's in-place cache
+with the prefix still copied to every row, and the in-place cache with the prefix stored once and read once per
+step by the shared-prefix attention (graphthink.planner.batch_cache).
 
-The same rows go through the evaluation harness (`graphthink.planner.evaluate.evaluate`) in one batch per mode,
-the in-place cache first and last (so neither side runs cold), and the table gives seconds for the rows, the
-ratio, and whether every plan came back the same.
+The same rows go through the evaluation harness (`graphthink.planner.evaluate.evaluate`) in one batch per mode, the
+shipped mode first and last (so no side runs cold); the table gives seconds for the rows, the ratio to
+DynamicCache and whether every plan came back the same.
 
     python bench/batch_cache.py --dataset data/generated/alfred_valid_unseen.jsonl --n 48 --model base
 """
@@ -18,6 +20,8 @@ import time
 from pathlib import Path
 
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
+
+MODES = ("in place, prefix shared", "in place, prefix copied", "DynamicCache, prefix copied")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -39,22 +43,26 @@ def main(argv: list[str] | None = None) -> int:
     backend = TransformersBackend(None if args.model == "planner" else args.model, threads=args.threads)
     strategy = default_strategy(args.model)
     in_place = batch_cache.roomy_cache
-    seconds: dict[str, list[float]] = {"in place": [], "DynamicCache": []}
+    seconds: dict[str, list[float]] = {m: [] for m in MODES}
     plans: dict[str, list] = {}
-    for mode in ("in place", "DynamicCache", "in place"):
-        batch_cache.roomy_cache = in_place if mode == "in place" else DynamicCache
+    for mode in (*MODES, MODES[0]):
+        batch_cache.roomy_cache = DynamicCache if mode.startswith("DynamicCache") else in_place
+        backend.model.config._attn_implementation = batch_cache.ATTENTION if "shared" in mode else "sdpa"
         t0 = time.perf_counter()
         recs = evaluate(backend, rows, strategy, constrained=True, batch_size=len(rows), progress=False)
         seconds[mode].append(time.perf_counter() - t0)
         plans.setdefault(mode, [r["raw_first"] for r in recs])
+        print(f"{mode}: {seconds[mode][-1]:.1f} s", file=sys.stderr, flush=True)
     batch_cache.roomy_cache = in_place
-    fast, slow = min(seconds["in place"]), seconds["DynamicCache"][0]
+    batch_cache.use_shared_prefix_attention(backend.model)
+    slow = seconds[MODES[-1]][0]
     print(f"{len(rows)} rows of {args.dataset}, model {args.model} ({strategy} prompt, constrained), one batch, "
           f"{args.threads} torch threads\n")
-    print("| KV cache | s for the rows | s/plan |\n|---|---|---|")
-    print(f"| DynamicCache (torch.cat per token) | {slow:.1f} | {slow / len(rows):.2f} |")
-    print(f"| in place (graphthink.planner.batch_cache) | **{fast:.1f}** | {fast / len(rows):.2f} |")
-    print(f"\nratio {slow / fast:.2f}x; same outputs: {plans['in place'] == plans['DynamicCache']}")
+    print("| KV cache | s for the rows | s/plan | speed-up | same plans as DynamicCache |\n|---|---|---|---|---|")
+    for mode in reversed(MODES):
+        s = min(seconds[mode])
+        print(f"| {mode} | {s:.1f} | {s / len(rows):.2f} | {slow / s:.2f}x | "
+              f"{sum(a == b for a, b in zip(plans[mode], plans[MODES[-1]], strict=True))}/{len(rows)} |")
     return 0
 
 

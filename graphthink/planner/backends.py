@@ -182,6 +182,7 @@ class TransformersBackend:
         import torch
 
         from graphthink.models import bf16_supported, load_causal_lm
+        from graphthink.planner.batch_cache import use_shared_prefix_attention
         from graphthink.planner.fastlm import FastLlama
 
         if dtype not in ("auto", "float32", "bfloat16"):
@@ -193,6 +194,7 @@ class TransformersBackend:
         self.model_name = model or "smollm2-135m-instruct"
         # one-prompt decoding through the fused engine where the architecture allows (see fastlm)
         self.engine = FastLlama(self.model, int8=int8) if fast and FastLlama.supports(self.model) else None
+        use_shared_prefix_attention(self.model)  # batched decoding reads a batch's shared prompt prefix once
         self.jump_forward = jump_forward
         self.contract_prefix = contract_prefix
         self.generator = torch.Generator().manual_seed(seed)
@@ -415,7 +417,7 @@ class TransformersBackend:
         """The batch's KV cache, last-position logits, attention mask and positions after the prompts. A prefix
         every prompt shares (the system turn, a task-graph prompt's graph) runs once and is copied to every row;
         each row's own tokens follow it, padded on their left (the padding sits after the shared prefix)."""
-        from graphthink.planner.batch_cache import roomy_cache
+        from graphthink.planner.batch_cache import ATTENTION, roomy_cache
 
         torch = self.torch
         shared = min(shared_prefix(encoded), min(len(e) for e in encoded) - 1)
@@ -423,7 +425,10 @@ class TransformersBackend:
         if len(encoded) > 1 and shared >= MIN_SHARED_PREFIX:
             self.model(input_ids=torch.tensor([encoded[0][:shared]]), position_ids=torch.arange(shared)[None],
                        cache=cache, use_cache=True, logits_to_keep=1)
-            cache.batch_repeat_interleave(len(encoded))
+            if getattr(self.model.config, "_attn_implementation", None) == ATTENTION and hasattr(cache, "share_prefix"):
+                cache.share_prefix(len(encoded))  # stored once, read once per step by the shared-prefix attention
+            else:
+                cache.batch_repeat_interleave(len(encoded))
         else:
             shared = 0
         tails = [e[shared:] for e in encoded]

@@ -1,12 +1,19 @@
-"""The batched decoder's in-place KV cache computes what transformers' DynamicCache does: the same logits, step
-after step past its spare room, after a shared prefix is repeated across the batch and after rows leave it."""
+"""The batched decoder's KV cache computes what transformers' DynamicCache does: the same logits, step after step
+past its spare room, after a prefix is shared across the batch (repeated, or stored once and read by the
+shared-prefix attention) and after rows leave it."""
 
 from __future__ import annotations
 
 import torch
 from transformers import DynamicCache
 
-from graphthink.planner.batch_cache import MIN_ROOM, RoomyLayer, roomy_cache
+from graphthink.planner.batch_cache import (
+    ATTENTION,
+    MIN_ROOM,
+    RoomyLayer,
+    roomy_cache,
+    use_shared_prefix_attention,
+)
 
 
 def _tiny_llama():
@@ -19,14 +26,17 @@ def _tiny_llama():
     return LlamaForCausalLM(cfg).eval()
 
 
-def _decode(model, cache, steps: int) -> list[torch.Tensor]:
-    """Prefill a shared prefix once, repeat it over 3 rows, add left-padded row tails, decode `steps` tokens
-    greedily and drop row 1 halfway; the logits of every pass."""
+def _decode(model, cache, steps: int, share: bool = False) -> list[torch.Tensor]:
+    """Prefill a shared prefix once, repeat it over 3 rows (or share it: `share`), add left-padded row tails,
+    decode `steps` tokens greedily and drop row 1 halfway; the logits of every pass."""
     prefix = torch.arange(5, 25)[None]
     out = []
     with torch.no_grad():
         model(input_ids=prefix, position_ids=torch.arange(20)[None], cache=cache, use_cache=True)
-        cache.batch_repeat_interleave(3)
+        if share:
+            cache.share_prefix(3)
+        else:
+            cache.batch_repeat_interleave(3)
         tails = torch.tensor([[0, 0, 31, 32], [0, 40, 41, 42], [50, 51, 52, 53]])
         mask = torch.cat([torch.ones(3, 20, dtype=torch.long), (tails != 0).long()], dim=1)
         positions = (mask.cumsum(-1) - 1).clamp(min=0)[:, 20:]
@@ -72,3 +82,23 @@ def test_roomy_layer_appends_in_place():
         assert keys.untyped_storage().data_ptr() == buffer
     assert keys.shape == (1, 2, 8, 8)
     torch.testing.assert_close(keys[:, :, :3], k)
+
+
+def test_shared_prefix_attention_logits_equal_repeated_prefix():
+    model = _tiny_llama()
+    steps = MIN_ROOM + 10
+    ref = _decode(model, DynamicCache(), steps)
+    use_shared_prefix_attention(model)
+    assert model.config._attn_implementation == ATTENTION
+    cache = roomy_cache()
+    got = _decode(model, cache, steps, share=True)
+    for a, b in zip(got, ref, strict=True):
+        torch.testing.assert_close(a, b, rtol=1e-4, atol=1e-4)
+    layer = cache.layers[0]
+    assert layer.prefix[0].shape[0] == 1 and layer.prefix[0].shape[2] == 20  # the prefix is stored once
+    assert layer.keys.shape[0] == 2 and layer.keys.shape[2] == 4 + steps  # the rows' own positions
+    assert cache.get_seq_length() == 20 + 4 + steps
+    # without a shared prefix the model computes what it did with SDPA
+    plain = torch.arange(3, 30)[None]
+    with torch.no_grad():
+        torch.testing.assert_close(model(plain).logits, _tiny_llama()(plain).logits)
