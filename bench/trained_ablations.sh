@@ -3,9 +3,10 @@
 # decoding x verification x model on valid_unseen and the long set, and the paper's Table 1 setting in our world
 # (rule replanner, then the LLM replanner on the trained model, batched over 48 episodes).
 # Usage: bash bench/trained_ablations.sh [OUT_DIR] [N]   (N: the first N rows of each set; default: the full sets)
-# Times on 2 cores (full sets): valid_unseen 10-20 min a run, the base about 55 min; long 25-75 min, the base about
-# 2 h; the loops 16 min (rule, 5 ablations) and about 70 min (LLM, full). A run split over sessions: evaluate
-# slices of the set (head/tail of the JSONL) and join them with `python bench/merge_reports.py OUT PART...`.
+# Times on 2 cores (full sets): valid_unseen 10-20 min a run, the base about 55 min (avx512_bf16) or 85 min (AVX2,
+# seventeenth session); long 25-75 min, the base about 2-2.5 h; the loops 16 min (rule, 5 ablations) and about
+# 70 min (LLM, full). A run split over sessions: evaluate slices of the set (head/tail of the JSONL) and join
+# them with `python bench/merge_reports.py OUT PART...`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-out/ablations}
