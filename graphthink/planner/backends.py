@@ -415,8 +415,9 @@ class TransformersBackend:
 
     def _prefill_batch(self, encoded: Sequence[list[int]], pad: int):
         """The batch's KV cache, last-position logits, attention mask and positions after the prompts. A prefix
-        every prompt shares (the system turn, a task-graph prompt's graph) runs once and is copied to every row;
-        each row's own tokens follow it, padded on their left (the padding sits after the shared prefix)."""
+        every prompt shares (the system turn, a task-graph prompt's graph) runs once and is stored once for every row
+        (copied to each row where the model's attention cannot read a shared prefix); each row's own tokens follow
+        it, padded on their left (the padding sits after the shared prefix)."""
         from graphthink.planner.batch_cache import ATTENTION, roomy_cache
 
         torch = self.torch
