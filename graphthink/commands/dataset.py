@@ -224,9 +224,9 @@ def _skill(args: argparse.Namespace) -> int:
         print(f"graphthink dataset: error: {e}", file=sys.stderr)
         return 2
     if which == "alfred":
-        out = alfred_skill_rows(domain, args.domain, args.n or 50 * len(tasks), args.seed, progress=not args.quiet)
+        out = alfred_skill_rows(args.domain, tasks, args.n or 50 * len(tasks), args.seed, progress=not args.quiet)
     else:
-        out = skill_rows(domain, args.domain, base, hold_out=hold_out, seed=args.seed, progress=not args.quiet)
+        out = skill_rows(domain, args.domain, tasks, hold_out=hold_out, seed=args.seed, progress=not args.quiet)
         out = out if args.n is None else islice(out, args.n)
     try:
         count = write_rows(args.out, out)

@@ -59,10 +59,11 @@ def base_of(domain: Domain) -> str:
                      "written for a domain that adds task types to one of them")
 
 
-def alfred_skill_rows(domain: Domain, domain_path: str, n: int, seed: int = 0,
+def alfred_skill_rows(domain_path: str, tasks: Iterable[TaskType], n: int, seed: int = 0,
                       progress: bool = False) -> Iterator[Row]:
-    """`n` rows of the ALFRED-based `domain`'s new task types on ALFRED's train scenes."""
-    types = tuple(t.name for t in new_task_types(domain, load_domain(resource(BASES["alfred"]))))
+    """`n` rows of the ALFRED-based domain's new task types `tasks` (`new_task_types`) on ALFRED's train
+    scenes."""
+    types = tuple(t.name for t in tasks)
     return generate(Spec("skill", domain_path, types, split_floor_plans("train")), n, seed, progress=progress)
 
 
@@ -113,14 +114,15 @@ def _plan(task: TaskType, args: dict[str, str]) -> list[Step]:
     return [Step(c.subtask, tuple(a.ground(args) for a in c.args)) for c in task.critical]
 
 
-def skill_rows(domain: Domain, domain_path: str, base: Domain, per_binding: int = 2,
+def skill_rows(domain: Domain, domain_path: str, tasks: Iterable[TaskType], per_binding: int = 2,
                hold_out: Iterable[str] = (), seed: int = 0, progress: bool = False) -> Iterator[Row]:
-    """Rows of every new task type of `domain` (see the module doc): for each binding (one object per
-    parameter), at most `per_binding` rows, each on another train program's start graph, drawn by `seed`."""
+    """Rows of `domain`'s new task types `tasks` (`new_task_types`; see the module doc): for each binding (one
+    object per parameter), at most `per_binding` rows, each on another train program's start graph, drawn by
+    `seed`."""
     held = frozenset(hold_out)
     train = sorted(split(load_tasks())[0], key=lambda t: t.id)
     n = 0
-    for task in new_task_types(domain, base):
+    for task in tasks:
         done: dict[tuple, int] = {}
         order = sorted(train, key=lambda t: _rng(seed, task.name, t.id).random())
         for program in tqdm(order, desc=f"{task.name} scenes", unit="scene", disable=not progress):

@@ -23,9 +23,9 @@ def dress():
 
 @pytest.fixture(scope="module")
 def rows(dress, vh):
-    from graphthink.datasets.skill_rows import skill_rows
+    from graphthink.datasets.skill_rows import new_task_types, skill_rows
 
-    return list(islice(skill_rows(dress, str(DRESS), vh, hold_out=["clothes_hat", "shoes"]), 4))
+    return list(islice(skill_rows(dress, str(DRESS), new_task_types(dress, vh), hold_out=["clothes_hat", "shoes"]), 4))
 
 
 def test_rows_use_the_new_skill_and_reach_its_goal(dress, rows):
