@@ -21,7 +21,8 @@ from pathlib import Path
 
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 
-MODES = ("in place, prefix shared", "in place, prefix copied", "DynamicCache, prefix copied")
+MODES = {"in place, prefix shared": "shared", "in place, prefix copied": "in_place",
+         "DynamicCache, prefix copied": "dynamic"}  # the table's name -> TransformersBackend(batch_cache=...)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -32,37 +33,31 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--threads", type=int, default=2)
     args = ap.parse_args(argv)
 
-    from transformers import DynamicCache
-
-    import graphthink.planner.batch_cache as batch_cache
     from graphthink.models import default_strategy
     from graphthink.planner.backends import TransformersBackend
     from graphthink.planner.evaluate import evaluate
 
     rows = [json.loads(x) for x in Path(args.dataset).read_text().splitlines() if x.strip()][: args.n]
-    backend = TransformersBackend(None if args.model == "planner" else args.model, threads=args.threads)
+    model = None if args.model == "planner" else args.model
+    backends = {m: TransformersBackend(model, threads=args.threads, batch_cache=c) for m, c in MODES.items()}
     strategy = default_strategy(args.model)
-    in_place = batch_cache.roomy_cache
-    seconds: dict[str, list[float]] = {m: [] for m in MODES}
+    names = list(MODES)
+    seconds: dict[str, list[float]] = {m: [] for m in names}
     plans: dict[str, list] = {}
-    for mode in (*MODES, MODES[0]):
-        batch_cache.roomy_cache = DynamicCache if mode.startswith("DynamicCache") else in_place
-        backend.model.config._attn_implementation = batch_cache.ATTENTION if "shared" in mode else "sdpa"
+    for mode in (*names, names[0]):
         t0 = time.perf_counter()
-        recs = evaluate(backend, rows, strategy, constrained=True, batch_size=len(rows), progress=False)
+        recs = evaluate(backends[mode], rows, strategy, constrained=True, batch_size=len(rows), progress=False)
         seconds[mode].append(time.perf_counter() - t0)
         plans.setdefault(mode, [r["raw_first"] for r in recs])
         print(f"{mode}: {seconds[mode][-1]:.1f} s", file=sys.stderr, flush=True)
-    batch_cache.roomy_cache = in_place
-    batch_cache.use_shared_prefix_attention(backend.model)
-    slow = seconds[MODES[-1]][0]
+    slow = seconds[names[-1]][0]
     print(f"{len(rows)} rows of {args.dataset}, model {args.model} ({strategy} prompt, constrained), one batch, "
           f"{args.threads} torch threads\n")
     print("| KV cache | s for the rows | s/plan | speed-up | same plans as DynamicCache |\n|---|---|---|---|---|")
-    for mode in reversed(MODES):
+    for mode in reversed(names):
         s = min(seconds[mode])
         print(f"| {mode} | {s:.1f} | {s / len(rows):.2f} | {slow / s:.2f}x | "
-              f"{sum(a == b for a, b in zip(plans[mode], plans[MODES[-1]], strict=True))}/{len(rows)} |")
+              f"{sum(a == b for a, b in zip(plans[mode], plans[names[-1]], strict=True))}/{len(rows)} |")
     return 0
 
 

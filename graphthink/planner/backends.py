@@ -34,6 +34,9 @@ STOP_TEXT = "</answer>"
 CONTRACT_PREFIX = "<think>"
 MAX_DRAFT = 12  # drafted tokens per forward pass at most
 MIN_SHARED_PREFIX = 16  # batched prefill runs a prefix this long or longer that all prompts share once
+# the batched decoder's KV cache: in place with the shared prompt prefix stored once (the default), in place with
+# the prefix copied to every row, or transformers' DynamicCache (bench/batch_cache.py sets them side by side)
+BATCH_CACHES = ("shared", "in_place", "dynamic")
 PRUNE_AT = 0.75  # batched decoding drops finished rows once at most this share of the batch is still writing
 STEP_END, NEXT_STEP = ')"', ', "'  # a plan step's closing text, and the separator a next step starts with
 
@@ -178,7 +181,7 @@ class TransformersBackend:
 
     def __init__(self, model: str | None = None, threads: int | None = 1, jump_forward: bool = True,
                  seed: int = 0, grammar_cache: int = 64, contract_prefix: str | None = CONTRACT_PREFIX,
-                 dtype: str = "auto", fast: bool = True, int8: bool = True):
+                 dtype: str = "auto", fast: bool = True, int8: bool = True, batch_cache: str = "shared"):
         import torch
 
         from graphthink.models import bf16_supported, load_causal_lm
@@ -187,6 +190,8 @@ class TransformersBackend:
 
         if dtype not in ("auto", "float32", "bfloat16"):
             raise ValueError(f"dtype must be auto, float32 or bfloat16, not {dtype!r}")
+        if batch_cache not in BATCH_CACHES:
+            raise ValueError(f"batch_cache must be one of {', '.join(BATCH_CACHES)}, not {batch_cache!r}")
         if dtype == "auto":  # bf16 weights: 1.5-2x faster decoding with AMX-BF16, the same plans (BENCHMARKS.md)
             dtype = "bfloat16" if bf16_supported() else "float32"
         self.torch = torch
@@ -194,7 +199,9 @@ class TransformersBackend:
         self.model_name = model or "smollm2-135m-instruct"
         # one-prompt decoding through the fused engine where the architecture allows (see fastlm)
         self.engine = FastLlama(self.model, int8=int8) if fast and FastLlama.supports(self.model) else None
-        use_shared_prefix_attention(self.model)  # batched decoding reads a batch's shared prompt prefix once
+        self.batch_cache = batch_cache
+        if batch_cache == "shared":  # batched decoding reads a batch's shared prompt prefix once
+            use_shared_prefix_attention(self.model)
         self.jump_forward = jump_forward
         self.contract_prefix = contract_prefix
         self.generator = torch.Generator().manual_seed(seed)
@@ -418,15 +425,17 @@ class TransformersBackend:
         every prompt shares (the system turn, a task-graph prompt's graph) runs once and is stored once for every row
         (copied to each row where the model's attention cannot read a shared prefix); each row's own tokens follow
         it, padded on their left (the padding sits after the shared prefix)."""
-        from graphthink.planner.batch_cache import ATTENTION, roomy_cache
+        from transformers import DynamicCache
+
+        from graphthink.planner.batch_cache import BatchCache
 
         torch = self.torch
         shared = min(shared_prefix(encoded), min(len(e) for e in encoded) - 1)
-        cache = roomy_cache()
+        cache = DynamicCache() if self.batch_cache == "dynamic" else BatchCache()
         if len(encoded) > 1 and shared >= MIN_SHARED_PREFIX:
             self.model(input_ids=torch.tensor([encoded[0][:shared]]), position_ids=torch.arange(shared)[None],
                        cache=cache, use_cache=True, logits_to_keep=1)
-            if getattr(self.model.config, "_attn_implementation", None) == ATTENTION and hasattr(cache, "share_prefix"):
+            if self.batch_cache == "shared":
                 cache.share_prefix(len(encoded))  # stored once, read once per step by the shared-prefix attention
             else:
                 cache.batch_repeat_interleave(len(encoded))

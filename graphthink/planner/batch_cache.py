@@ -122,10 +122,6 @@ class BatchCache(Cache):
             layer.share(rows)
 
 
-def roomy_cache() -> BatchCache:
-    return BatchCache()
-
-
 def shared_prefix_attention(module: torch.nn.Module, query: torch.Tensor, key: torch.Tensor, value: torch.Tensor,
                             attention_mask: torch.Tensor | None, dropout: float = 0.0, scaling: float | None = None,
                             **kwargs) -> tuple[torch.Tensor, None]:

@@ -4,14 +4,15 @@ shared-prefix attention) and after rows leave it."""
 
 from __future__ import annotations
 
+import pytest
 import torch
 from transformers import DynamicCache
 
 from graphthink.planner.batch_cache import (
     ATTENTION,
     MIN_ROOM,
+    BatchCache,
     RoomyLayer,
-    roomy_cache,
     use_shared_prefix_attention,
 )
 
@@ -57,11 +58,11 @@ def _decode(model, cache, steps: int, share: bool = False) -> list[torch.Tensor]
     return out
 
 
-def test_roomy_cache_logits_equal_dynamic_cache():
+def test_batch_cache_logits_equal_dynamic_cache():
     model = _tiny_llama()
     steps = MIN_ROOM + 30  # past the first buffer's room: the buffer doubles mid-decode
     ref = _decode(model, DynamicCache(), steps)
-    cache = roomy_cache()
+    cache = BatchCache()
     got = _decode(model, cache, steps)
     assert len(got) == len(ref) == steps
     for a, b in zip(got, ref, strict=True):
@@ -90,7 +91,7 @@ def test_shared_prefix_attention_logits_equal_repeated_prefix():
     ref = _decode(model, DynamicCache(), steps)
     use_shared_prefix_attention(model)
     assert model.config._attn_implementation == ATTENTION
-    cache = roomy_cache()
+    cache = BatchCache()
     got = _decode(model, cache, steps, share=True)
     for a, b in zip(got, ref, strict=True):
         torch.testing.assert_close(a, b, rtol=1e-4, atol=1e-4)
@@ -102,3 +103,11 @@ def test_shared_prefix_attention_logits_equal_repeated_prefix():
     plain = torch.arange(3, 30)[None]
     with torch.no_grad():
         torch.testing.assert_close(model(plain).logits, _tiny_llama()(plain).logits)
+
+
+def test_backend_rejects_unknown_batch_cache_before_loading_a_model():
+    from graphthink.planner.backends import BATCH_CACHES, TransformersBackend
+
+    with pytest.raises(ValueError, match="batch_cache must be one of shared, in_place, dynamic"):
+        TransformersBackend("no-such-model", batch_cache="roomy")
+    assert BATCH_CACHES == ("shared", "in_place", "dynamic")
