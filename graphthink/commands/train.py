@@ -28,6 +28,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--inst-mode", default=None,
                    help="GRPO: override the config's R_inst mode (graphthink.rewards.INST_MODES: two_stage, "
                         "critical_only, gt_only, goal, goal_share)")
+    p.add_argument("--sample-under", choices=("none", "graph", "state_aware"), default=None,
+                   help="GRPO: draw the samples under the planner's decoding mask (override the config's "
+                        "sample_under; see docs/training.md)")
     p.set_defaults(run=run)
 
 
@@ -52,6 +55,11 @@ def run(args: argparse.Namespace) -> int:
         if args.inst_mode not in INST_MODES:
             raise ValueError(f"unknown --inst-mode {args.inst_mode!r}; choose from {', '.join(INST_MODES)}")
         config = config.model_copy(update={"inst_mode": args.inst_mode})
+    if args.sample_under is not None:
+        if args.sample_under != "none" and config.assistant_prefix:
+            raise ValueError(f"{args.config}: --sample-under {args.sample_under} needs assistant_prefix \"\" "
+                             "(the mask decodes the whole answer from its first token)")
+        config = config.model_copy(update={"sample_under": args.sample_under})
     if args.ablation is not None:
         ablation_settings(args.ablation)  # fail early on an unknown row
         config = config.model_copy(update={"ablation": args.ablation})

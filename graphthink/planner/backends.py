@@ -194,14 +194,32 @@ class TransformersBackend:
             raise ValueError(f"batch_cache must be one of {', '.join(BATCH_CACHES)}, not {batch_cache!r}")
         if dtype == "auto":  # bf16 weights: 1.5-2x faster decoding with AMX-BF16, the same plans (BENCHMARKS.md)
             dtype = "bfloat16" if bf16_supported() else "float32"
-        self.torch = torch
-        self.model, self.tok = load_causal_lm(model, dtype=getattr(torch, dtype), threads=threads)
-        self.model_name = model or "smollm2-135m-instruct"
+        loaded, tok = load_causal_lm(model, dtype=getattr(torch, dtype), threads=threads)
+        self._setup(loaded, tok, model or "smollm2-135m-instruct", batch_cache, jump_forward, seed, grammar_cache,
+                    contract_prefix)
         # one-prompt decoding through the fused engine where the architecture allows (see fastlm)
         self.engine = FastLlama(self.model, int8=int8) if fast and FastLlama.supports(self.model) else None
-        self.batch_cache = batch_cache
         if batch_cache == "shared":  # batched decoding reads a batch's shared prompt prefix once
             use_shared_prefix_attention(self.model)
+
+    @classmethod
+    def around(cls, model, tok, *, seed: int = 0, contract_prefix: str | None = CONTRACT_PREFIX
+               ) -> TransformersBackend:
+        """A backend that decodes with a model already in memory, left as it is (the policy a GRPO run trains:
+        no fused engine, no attention of our own, the prompt prefix copied to every batch row)."""
+        self = cls.__new__(cls)
+        self._setup(model, tok, getattr(model.config, "_name_or_path", "") or "in-memory", "in_place", False, seed,
+                    64, contract_prefix)
+        return self
+
+    def _setup(self, model, tok, name: str, batch_cache: str, jump_forward: bool, seed: int, grammar_cache: int,
+               contract_prefix: str | None) -> None:
+        import torch
+
+        self.torch = torch
+        self.model, self.tok, self.model_name = model, tok, name
+        self.engine = None
+        self.batch_cache = batch_cache
         self.jump_forward = jump_forward
         self.contract_prefix = contract_prefix
         self.generator = torch.Generator().manual_seed(seed)
@@ -454,11 +472,29 @@ class TransformersBackend:
                         constraints: Sequence[str | PlanConstraint | None]) -> list[str]:
         """Decode several prompts in one batched forward pass per token (left padding, one KV cache); each row
         has its own grammar matcher and state-aware filter (or none). Forced tokens are picked by the mask."""
+        t0 = time.perf_counter()
+        encoded = [self.encode(p) for p in prompts]
+        out, _, passes, t_prefill = self.decode_batch(encoded, max_new_tokens, temperature, constraints)
+        texts = []
+        dt = time.perf_counter() - t0
+        n = len(encoded)
+        for toks, e in zip(out, encoded, strict=True):
+            text = self.tok.decode(toks, skip_special_tokens=True)
+            cut = text.find(STOP_TEXT)
+            texts.append(text[: cut + len(STOP_TEXT)] if cut >= 0 else text)
+            self.last_stats.append(GenStats(len(toks), 0, passes, len(e), 0, dt / n, t_prefill / n))
+        return texts
+
+    def decode_batch(self, encoded: Sequence[list[int]], max_new_tokens: int, temperature: float,
+                     constraints: Sequence[str | PlanConstraint | None]
+                     ) -> tuple[list[list[int]], list[bool], int, float]:
+        """The batched decoding loop on token ids: each row's new tokens (the stop token left out), whether the
+        row ended (a stop token or a complete answer) before `max_new_tokens`, the forward passes and the
+        prefill seconds. With temperature > 0 each token is drawn from the model's distribution under the mask."""
         import xgrammar as xgr
 
         torch = self.torch
         t0 = time.perf_counter()
-        encoded = [self.encode(p) for p in prompts]
         n = len(encoded)
         pad = self.tok.pad_token_id if self.tok.pad_token_id is not None else next(iter(self.stop_ids))
         rows = [self._unpack(c) if c is not None else (None, None) for c in constraints]
@@ -514,14 +550,7 @@ class TransformersBackend:
                 positions = positions[:, -1:] + 1
                 cache, logits = res.cache, res.logits[:, -1].float()
                 passes += 1
-        texts = []
-        dt = time.perf_counter() - t0
-        for toks, e in zip(out, encoded, strict=True):
-            text = self.tok.decode(toks, skip_special_tokens=True)
-            cut = text.find(STOP_TEXT)
-            texts.append(text[: cut + len(STOP_TEXT)] if cut >= 0 else text)
-            self.last_stats.append(GenStats(len(toks), 0, passes, len(e), 0, dt / n, t_prefill / n))
-        return texts
+        return out, done, passes, t_prefill
 
     def generate(self, prompts, max_new_tokens=256, *, temperature=0.0, constraint=None):
         """`constraint`: None, a grammar, a PlanConstraint, or a list of those (one per prompt)."""

@@ -57,8 +57,19 @@ class TrainConfig(BaseModel):
     seed: int = 0
     torch_threads: int | None = 1
     stop_after: int | None = None  # end after this step, keeping the learning-rate schedule of max_steps
+    # GRPO's samples: TRL's free sampling ("none"), or drawn under the planner's decoding mask, the plan grammar
+    # ("graph") or the grammar and each step's type-level preconditions ("state_aware"; training/masked_rollout.py)
+    sample_under: Literal["none", "graph", "state_aware"] = "none"
     grpo: dict[str, Any] = Field(default_factory=dict)
     sft: dict[str, Any] = Field(default_factory=dict)  # passed verbatim to trl.SFTConfig
+
+
+    @model_validator(mode="after")
+    def _mask_needs_the_whole_answer(self) -> TrainConfig:
+        if self.sample_under != "none" and self.assistant_prefix:
+            raise ValueError("sample_under needs assistant_prefix \"\": the mask decodes the whole answer from "
+                             "its first token")
+        return self
 
 
 def _read(path: Path) -> Any:

@@ -23,6 +23,7 @@ from typing import Any
 from graphthink.rewards import ablation_settings, reward_functions
 from graphthink.training.config import TrainConfig
 from graphthink.training.data import grpo_dataset, load_rows
+from graphthink.training.masked_rollout import MaskedRollout
 from graphthink.training.metrics import MetricsLog, StopAt, StopFile, plot_rewards
 from gtdomain.ir import Domain
 
@@ -173,8 +174,13 @@ def train(domain: Domain, dataset: str | Path | list[dict[str, Any]], config: Tr
     }, indent=2, default=str), encoding="utf-8")
 
     callbacks = [MetricsLog(metrics_path), StopFile(out / "STOP"), StopAt(config.stop_after)]
+    rollout = None
+    if config.sample_under != "none":
+        os.environ.setdefault("TRL_EXPERIMENTAL_SILENCE", "1")  # rollout_func is marked experimental in TRL
+        rollout = MaskedRollout(domain, rows, strategy, config.one_shot, config.sample_under, config.seed)
     trainer = _trainer_class()(model=model, reward_funcs=list(funcs.values()), args=args, train_dataset=train_ds,
-                               processing_class=tokenizer, peft_config=peft_config, callbacks=callbacks)
+                               processing_class=tokenizer, peft_config=peft_config, callbacks=callbacks,
+                               rollout_func=rollout)
     (out / "STOP").unlink(missing_ok=True)
     checkpoint = _latest_checkpoint(ckpt_dir) if resume else None
     trainer.train(resume_from_checkpoint=checkpoint)
