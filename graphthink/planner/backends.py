@@ -174,8 +174,9 @@ class OpenAIBackend:
 
 
 class TransformersBackend:
-    """A local causal LM. Single prompts use an own decoding loop (prefix KV cache, xgrammar masks, jump-forward);
-    several unconstrained prompts at once go through batched `model.generate` with left padding."""
+    """A local causal LM. Single prompts use an own decoding loop (prefix KV cache, xgrammar masks, jump-forward,
+    the fused engine); several prompts at once share one batched loop (`decode_batch`: left padding, one KV cache,
+    each row with its own grammar matcher and state-aware filter)."""
 
     name = "transformers"
 
