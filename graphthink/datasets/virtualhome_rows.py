@@ -26,6 +26,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from functools import cache, lru_cache
 from itertools import chain
 
 from graphthink.datasets.rows import Row
@@ -224,6 +225,29 @@ def train_sources(domain: Domain, augment: bool = True) -> Iterator[tuple[Source
         order = reorder(domain, src.task)
         if order is not None:
             yield Source(f"{src.kind}+reorder", src.task), order
+
+
+_TRAIN_ID = re.compile(r"vh-train-\d+-(?P<task>[^-]+)-(?P<kind>annotated|derived)(?P<aug>\+swap|\+reorder)?")
+
+
+@cache
+def _train_side_bases() -> dict[tuple[str, str], VHTask]:
+    train, test = split(load_tasks())
+    bases = {(t.id, "annotated"): t for t in train}
+    bases.update({(t.id, "derived"): t for t in unannotated_tasks({t.program for t in test})})
+    return bases
+
+
+@lru_cache(maxsize=1024)
+def train_side_task(row_id: str) -> VHTask | None:
+    """The task a train-side row of `rows(..., "train")` was made from, found again from the row's id: its scene
+    graph and goal, what the simulator judges a plan against (a `+reorder` row is its task with another plan);
+    None for an id of another form."""
+    m = _TRAIN_ID.fullmatch(row_id)
+    base = _train_side_bases().get((m["task"], m["kind"])) if m else None
+    if base is None or m["aug"] != "+swap":
+        return base
+    return swap_class(base)
 
 
 def rows(domain: Domain, domain_path: str, which: str, augment: bool = True) -> Iterator[Row]:

@@ -60,6 +60,8 @@ class TrainConfig(BaseModel):
     # GRPO's samples: TRL's free sampling ("none"), or drawn under the planner's decoding mask, the plan grammar
     # ("graph") or the grammar and each step's type-level preconditions ("state_aware"; training/masked_rollout.py)
     sample_under: Literal["none", "graph", "state_aware"] = "none"
+    # VirtualHome: add r_sim, the row's task judged in the simulator (training/sim_reward.py), to the rewards
+    simulator_reward: bool = False
     grpo: dict[str, Any] = Field(default_factory=dict)
     sft: dict[str, Any] = Field(default_factory=dict)  # passed verbatim to trl.SFTConfig
 

@@ -92,8 +92,9 @@ def grpo_dataset(domain: Domain, rows: list[dict[str, Any]], strategy: str = "ta
         rec["task_type"] = row.get("task_type")
         rec["goal"] = json.dumps(row["goal"], sort_keys=True) if row.get("goal") else None  # R_inst mode `goal`
         rec["initial"] = json.dumps(row["initial"]) if row.get("initial") else None  # the goal's starting state
+        rec["row_id"] = row.get("id")  # r_sim finds the row's VirtualHome task by it
         records.append(rec)
-    for column in ("critical", "goal", "initial"):
+    for column in ("critical", "goal", "initial", "row_id"):
         if all(r[column] is None for r in records):
             for r in records:
                 del r[column]

@@ -151,6 +151,10 @@ def train(domain: Domain, dataset: str | Path | list[dict[str, Any]], config: Tr
                             config.assistant_prefix)
     funcs = reward_functions(domain, config.ablation, completion_prefix=config.assistant_prefix,
                              stop_text=config.stop_text, inst_mode=config.inst_mode)
+    if config.simulator_reward:
+        from graphthink.training.sim_reward import SimulatorReward
+
+        funcs["r_sim"] = SimulatorReward(domain, prefix=config.assistant_prefix, stop=config.stop_text)
     model = AutoModelForCausalLM.from_pretrained(model_dir, dtype=_dtype(config.dtype))
 
     peft_config = None

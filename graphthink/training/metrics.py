@@ -9,7 +9,8 @@ from typing import Any
 
 from transformers import TrainerCallback
 
-COMPONENT_KEYS = ("rewards/r_fmt/mean", "rewards/r_node/mean", "rewards/r_edge/mean", "rewards/r_inst/mean")
+COMPONENT_KEYS = ("rewards/r_fmt/mean", "rewards/r_node/mean", "rewards/r_edge/mean", "rewards/r_inst/mean",
+                  "rewards/r_sim/mean")
 
 
 class MetricsLog(TrainerCallback):
@@ -126,7 +127,8 @@ def plot_rewards(metrics_path: str | Path, png_path: str | Path, title: str = "G
     total = [r["reward"] for r in rows]
     ax_total.plot(steps, total, color="0.75", lw=1, label="R_total (per step)")
     ax_total.plot(steps, _smooth(total, smooth), color="k", lw=2, label=f"R_total (mean of {smooth})")
-    ax_total.set(xlabel="step", ylabel="reward (max 4)", title="R_total")
+    top = sum(any(key in r for r in rows) for key in COMPONENT_KEYS)
+    ax_total.set(xlabel="step", ylabel=f"reward (max {top or 4})", title="R_total")
     ax_total.legend(loc="best", fontsize=8)
     for key in COMPONENT_KEYS:
         if any(key in r for r in rows):

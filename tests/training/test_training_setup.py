@@ -94,7 +94,7 @@ def test_prompts_carry_the_graph_unless_ablated(domain, rows):
 def test_grpo_dataset_columns_reach_the_rewards(domain, rows):
     ds = grpo_dataset(domain, rows["train"], max_rows=5, seed=1)
     assert len(ds) == 5
-    assert set(ds.column_names) == {"prompt", "env_objects", "gt_plan", "critical", "task_type", "goal"}
+    assert set(ds.column_names) == {"prompt", "env_objects", "gt_plan", "critical", "task_type", "goal", "row_id"}
     first = ds[0]
     assert first["prompt"][0]["role"] == "user"
     src = next(r for r in rows["train"] if r["instruction"] in first["prompt"][0]["content"]
