@@ -50,19 +50,23 @@ class MaskedRollout:
                 initial = json.loads(initial)
             key = prompt_text(domain, row, strategy, one_shot)
             self.scenes.setdefault(key, (row["env_objects"], tuple(tuple(a) for a in initial)))
-        self._constraints: dict[str, PlanConstraint] = {}
+        self._constraints: dict[str, PlanConstraint | None] = {}
         self.seed = seed
         self._backend = None
 
-    def constraint(self, prompt: Any) -> PlanConstraint:
+    def constraint(self, prompt: Any) -> PlanConstraint | None:
+        """The prompt's row's decoding constraint; None (free sampling) where the scene admits no graph-valid plan
+        (no subtask of the domain can take its objects), as the planner would fail on it too."""
         key = _key(prompt)
-        hit = self._constraints.get(key)
-        if hit is None:
+        if key not in self._constraints:
             if key not in self.scenes:
                 raise KeyError("a GRPO prompt that no training row builds: the masked rollout cannot find its scene")
             env, initial = self.scenes[key]
-            hit = self._constraints[key] = self.planner.constraint(env, initial)
-        return hit
+            try:
+                self._constraints[key] = self.planner.constraint(env, initial)
+            except ValueError:
+                self._constraints[key] = None
+        return self._constraints[key]
 
     def __call__(self, prompts: list[Any], trainer: Any) -> dict[str, list]:
         from graphthink.planner.backends import TransformersBackend

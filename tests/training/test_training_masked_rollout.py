@@ -40,6 +40,13 @@ def test_rollout_refuses_a_prompt_no_row_builds():
         rollout.constraint([{"role": "user", "content": "Heat a bread."}])
 
 
+def test_a_scene_without_a_plan_is_sampled_freely():
+    domain = load_domain(str(ROOT / "domains" / "alfred.gt"))
+    row = {"instruction": "Wait.", "env_objects": {}, "gt_plan": []}
+    rollout = MaskedRollout(domain, [row], "compact", True, "state_aware")
+    assert rollout.constraint([{"role": "user", "content": prompt_text(domain, row, "compact")}]) is None
+
+
 @pytest.mark.slow
 @needs_planner
 def test_masked_samples_are_valid_plans_in_their_rows_scene():
