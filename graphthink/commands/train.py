@@ -55,11 +55,16 @@ def run(args: argparse.Namespace) -> int:
         if args.inst_mode not in INST_MODES:
             raise ValueError(f"unknown --inst-mode {args.inst_mode!r}; choose from {', '.join(INST_MODES)}")
         config = config.model_copy(update={"inst_mode": args.inst_mode})
-    if args.sample_under is not None:
-        if args.sample_under != "none" and config.assistant_prefix:
-            raise ValueError(f"{args.config}: --sample-under {args.sample_under} needs assistant_prefix \"\" "
-                             "(the mask decodes the whole answer from its first token)")
-        config = config.model_copy(update={"sample_under": args.sample_under})
+    if args.sample_under is not None:  # validated as the config's own key is (TrainConfig's checks)
+        from pydantic import ValidationError
+
+        from graphthink.training.config import TrainConfig
+
+        try:
+            config = TrainConfig.model_validate({**config.model_dump(), "sample_under": args.sample_under})
+        except ValidationError as err:
+            raise ValueError(f"{args.config}: --sample-under {args.sample_under}: "
+                             f"{err.errors()[0]['msg'].removeprefix('Value error, ')}") from None
     if args.ablation is not None:
         ablation_settings(args.ablation)  # fail early on an unknown row
         config = config.model_copy(update={"ablation": args.ablation})
