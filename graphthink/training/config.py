@@ -104,4 +104,5 @@ def load_config(path: str | Path) -> TrainConfig:
     except ValidationError as err:
         first = err.errors()[0]
         loc = ".".join(str(x) for x in first["loc"])
-        raise ValueError(f"{p}: {loc}: {first['msg']}") from None
+        msg = first["msg"].removeprefix("Value error, ")  # a model-level check has no field to name
+        raise ValueError(f"{p}: {loc}: {msg}" if loc else f"{p}: {msg}") from None
