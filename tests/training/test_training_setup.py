@@ -49,7 +49,8 @@ def test_shipped_configs_validate_and_build_trl_configs():
     ('{"grpo": {', ".json", r"bad\.json:1:\d+: invalid JSON"),
     ("lora: {rank: 8}\n", ".yaml", r"bad\.yaml: lora\.rank: Extra inputs"),
     ("- 1\n", ".yaml", "must be a mapping"),
-    ("lora: {layers: [1]}\n", ".yaml", "lora: Value error, lora.layers needs target_modules as a list"),
+    ("lora: {layers: [1]}\n", ".yaml", "bad.yaml: lora: lora.layers needs target_modules as a list"),
+    ("sample_under: graph\nassistant_prefix: x\n", ".yaml", r"bad\.yaml: sample_under needs assistant_prefix"),
 ])
 def test_bad_configs_are_one_line_errors(tmp_path, text, suffix, message):
     path = tmp_path / f"bad{suffix}"
