@@ -6,9 +6,15 @@ from __future__ import annotations
 import argparse
 import signal
 import sys
+import threading
+from collections.abc import Iterable, Iterator
 from dataclasses import replace
 from pathlib import Path
 from types import FrameType
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from graphthink.datasets.rows import Row
 
 NAMES = ("alfred", "long", "novel", "composed", "virtualhome", "skill")
 
@@ -69,9 +75,34 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(run=run)
 
 
-def _interrupt(signum: int, frame: FrameType | None) -> None:
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # one interrupt: the clean-up is not interrupted again
-    raise KeyboardInterrupt
+_TERMINATED = threading.Event()
+
+
+def _note_terminate(signum: int, frame: FrameType | None) -> None:
+    """SIGTERM is noted here and acted on between rows (`_until_terminated`): a handler that raised could fire
+    inside a destructor, where Python prints the exception, ignores it and writes the file anyway."""
+    _TERMINATED.set()
+
+
+def _until_terminated(rows: Iterable[Row]) -> Iterator[Row]:
+    """The rows, stopped as Ctrl-C stops them (KeyboardInterrupt) once SIGTERM has been noted."""
+    for row in rows:
+        if _TERMINATED.is_set():
+            raise KeyboardInterrupt
+        yield row
+    if _TERMINATED.is_set():
+        raise KeyboardInterrupt
+
+
+def _write(out: str, rows: Iterable[Row]) -> int | None:
+    """Write the rows to `out` (atomically); None when Ctrl-C or SIGTERM stopped it (no file is left behind)."""
+    from graphthink.datasets.rows import write_rows
+
+    try:
+        return write_rows(out, _until_terminated(rows))
+    except KeyboardInterrupt:  # write_rows has removed its temporary file
+        print("interrupted", file=sys.stderr)
+        return None
 
 
 def _misplaced(args: argparse.Namespace) -> str | None:
@@ -95,9 +126,7 @@ def _misplaced(args: argparse.Namespace) -> str | None:
 def run(args: argparse.Namespace) -> int:
     from graphthink.datasets.compose import generate_composed
     from graphthink.datasets.generators import DEFAULT_N, Stats, generate, spec_for
-    from graphthink.datasets.rows import write_rows
-
-    signal.signal(signal.SIGTERM, _interrupt)  # as Ctrl-C: the partial temporary file is removed
+    signal.signal(signal.SIGTERM, _note_terminate)  # as Ctrl-C: the partial temporary file is removed
     misplaced = _misplaced(args)
     if misplaced:
         print(f"graphthink dataset: error: {misplaced} does not apply to '{args.kind}'; drop it", file=sys.stderr)
@@ -140,10 +169,8 @@ def run(args: argparse.Namespace) -> int:
                              double=args.double, slice_say=args.slice_say,
                              cut_first=args.cut_first, tools=drawn) if name == "composed" else \
         generate(replace(spec_for(name), draw_tools=drawn), n, args.seed, progress=not args.quiet, stats=stats)
-    try:
-        count = write_rows(args.out, rows)
-    except KeyboardInterrupt:  # Ctrl-C or SIGTERM: write_rows has removed its temporary file
-        print("interrupted", file=sys.stderr)
+    count = _write(args.out, rows)
+    if count is None:
         return 130
     rejected = ", ".join(f"{k}: {v}" for k, v in sorted(stats.rejected.items())) or "none"
     print(f"wrote {count} tasks to {args.out} (candidates rejected: {rejected})")
@@ -151,7 +178,6 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _virtualhome(args: argparse.Namespace) -> int:
-    from graphthink.datasets.rows import write_rows
     from graphthink.datasets.virtualhome_rows import rows
     from graphthink.domain import load_domain
 
@@ -177,10 +203,8 @@ def _virtualhome(args: argparse.Namespace) -> int:
         from itertools import islice
 
         out = islice(out, args.n)
-    try:
-        count = write_rows(args.out, out)
-    except KeyboardInterrupt:  # Ctrl-C or SIGTERM: write_rows has removed its temporary file
-        print("interrupted", file=sys.stderr)
+    count = _write(args.out, out)
+    if count is None:
         return 130
     print(f"wrote {count} VirtualHome {split} tasks to {args.out}")
     return 0
@@ -189,7 +213,6 @@ def _virtualhome(args: argparse.Namespace) -> int:
 def _skill(args: argparse.Namespace) -> int:
     from itertools import islice
 
-    from graphthink.datasets.rows import write_rows
     from graphthink.datasets.skill_rows import (
         BASES,
         SkillError,
@@ -228,10 +251,8 @@ def _skill(args: argparse.Namespace) -> int:
     else:
         out = skill_rows(domain, args.domain, tasks, hold_out=hold_out, seed=args.seed, progress=not args.quiet)
         out = out if args.n is None else islice(out, args.n)
-    try:
-        count = write_rows(args.out, out)
-    except KeyboardInterrupt:  # Ctrl-C or SIGTERM: write_rows has removed its temporary file
-        print("interrupted", file=sys.stderr)
+    count = _write(args.out, out)
+    if count is None:
         return 130
     if count == 0:
         print(f"graphthink dataset: error: no row of {args.domain}'s new task types reaches its goal in the "
