@@ -64,3 +64,20 @@ def test_cli_sigterm_leaves_nothing_behind(tmp_path, cli):
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err, (proc.returncode, err[-3000:])
     assert list(tmp_path.iterdir()) == []
+
+
+def test_sigterm_noted_mid_write_stops_at_the_next_row(tmp_path, monkeypatch):
+    from graphthink.commands import dataset as command
+
+    monkeypatch.setattr(command, "_TERMINATED", type(command._TERMINATED)())
+    written = []
+
+    def rows():
+        for row in generate(spec_for("valid_unseen"), 5, seed=0, progress=False):
+            written.append(row.id)
+            if len(written) == 2:  # the handler runs here, between two rows
+                command._note_terminate(signal.SIGTERM, None)
+            yield row
+
+    assert command._write(str(tmp_path / "x.jsonl"), rows()) is None
+    assert len(written) == 2 and list(tmp_path.iterdir()) == []
