@@ -126,6 +126,7 @@ def _misplaced(args: argparse.Namespace) -> str | None:
 def run(args: argparse.Namespace) -> int:
     from graphthink.datasets.compose import generate_composed
     from graphthink.datasets.generators import DEFAULT_N, Stats, generate, spec_for
+
     signal.signal(signal.SIGTERM, _note_terminate)  # as Ctrl-C: the partial temporary file is removed
     misplaced = _misplaced(args)
     if misplaced:

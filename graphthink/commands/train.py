@@ -37,7 +37,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from graphthink.domain import load_domain
     from graphthink.rewards import ablation_settings
-    from graphthink.training.config import load_config
+    from graphthink.training.config import load_config, with_override
     from graphthink.training.data import load_rows
     from graphthink.training.grpo import train
     from graphthink.training.sft import train_sft
@@ -56,15 +56,8 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError(f"unknown --inst-mode {args.inst_mode!r}; choose from {', '.join(INST_MODES)}")
         config = config.model_copy(update={"inst_mode": args.inst_mode})
     if args.sample_under is not None:  # validated as the config's own key is (TrainConfig's checks)
-        from pydantic import ValidationError
-
-        from graphthink.training.config import TrainConfig
-
-        try:
-            config = TrainConfig.model_validate({**config.model_dump(), "sample_under": args.sample_under})
-        except ValidationError as err:
-            raise ValueError(f"{args.config}: --sample-under {args.sample_under}: "
-                             f"{err.errors()[0]['msg'].removeprefix('Value error, ')}") from None
+        config = with_override(config, args.config, f"--sample-under {args.sample_under}",
+                               sample_under=args.sample_under)
     if args.ablation is not None:
         ablation_settings(args.ablation)  # fail early on an unknown row
         config = config.model_copy(update={"ablation": args.ablation})

@@ -102,7 +102,21 @@ def load_config(path: str | Path) -> TrainConfig:
     try:
         return TrainConfig.model_validate(data)
     except ValidationError as err:
-        first = err.errors()[0]
-        loc = ".".join(str(x) for x in first["loc"])
-        msg = first["msg"].removeprefix("Value error, ")  # a model-level check has no field to name
-        raise ValueError(f"{p}: {loc}: {msg}" if loc else f"{p}: {msg}") from None
+        raise ValueError(f"{p}: {_first_error(err)}") from None
+
+
+def with_override(config: TrainConfig, source: str | Path, flag: str, **update: Any) -> TrainConfig:
+    """`config` with `update` applied, validated as a config file's keys are; an error names `source` and the
+    command-line `flag` that set it."""
+    try:
+        return TrainConfig.model_validate({**config.model_dump(), **update})
+    except ValidationError as err:
+        raise ValueError(f"{source}: {flag}: {_first_error(err)}") from None
+
+
+def _first_error(err: ValidationError) -> str:
+    """The first complaint as 'field: message', or the message alone from a model-level check (no field)."""
+    first = err.errors()[0]
+    loc = ".".join(str(x) for x in first["loc"])
+    msg = first["msg"].removeprefix("Value error, ")
+    return f"{loc}: {msg}" if loc else msg

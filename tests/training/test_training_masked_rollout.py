@@ -40,6 +40,17 @@ def test_rollout_refuses_a_prompt_no_row_builds():
         rollout.constraint([{"role": "user", "content": "Heat a bread."}])
 
 
+def test_sample_under_flag_on_a_prefilled_config_is_a_one_line_error(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(ROOT)
+    out = tmp_path / "grpo"
+    assert main(["train", "--config", "configs/cpu_smoke.yaml", "--dataset", "x.jsonl",
+                 "--sample-under", "state_aware", "--output", str(out)]) != 0
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert "configs/cpu_smoke.yaml: --sample-under state_aware: sample_under needs assistant_prefix" in err
+    assert not out.exists()
+
+
 def test_a_scene_without_a_plan_is_sampled_freely():
     domain = load_domain(str(ROOT / "domains" / "alfred.gt"))
     row = {"instruction": "Wait.", "env_objects": {}, "gt_plan": []}
