@@ -2,11 +2,11 @@
 # The paper's training protocol (issue 12, item 2): SFT on ALFRED's train split only (the 7 types; 2,400 rows,
 # the shipped planner's stage-1 train-split file), 150 steps of 8 rows with the shipped planner's first-stage
 # config (configs/sft_planner.yaml), then the shipped planner's decoding (state-aware, verification) on the full
-# valid_unseen and long sets. About 26 min of training on 2 cores with AMX/AVX512-BF16 (about 60 min on 2 AVX2
-# cores), then 10-15 + 20-30 min of evaluation.
+# valid_unseen and long sets. 30.4 min of training on 2 AVX2 cores in float32 (nineteenth session), then about
+# 10 + 20 min of evaluation.
 # Then the paper's own remedy for long tasks, still on the train split only: GRPO (configs/grpo_planner.yaml, the
 # shipped planner's GRPO settings, 20 steps of 2 prompts x 4 sampled plans) from that adapter over 1,200 fresh
-# train-split rows, evaluated on the same two sets. Not a pool of the rows it plans wrong as the shipped planner's
+# train-split rows (8.3 min here), evaluated on the same two sets. Not a pool of the rows it plans wrong as the shipped planner's
 # GRPO uses: that adapter failed 4 of the first 672 (scripts/grpo_hard_pool.py, twentieth session), too few to
 # train on; sampled at temperature 1.0, a solved prompt's group still differs in reward now and then.
 set -euo pipefail
