@@ -6,9 +6,10 @@
 # 10 + 20 min of evaluation.
 # Then the paper's own remedy for long tasks, still on the train split only: GRPO (configs/grpo_planner.yaml, the
 # shipped planner's GRPO settings, 20 steps of 2 prompts x 4 sampled plans) from that adapter over 1,200 fresh
-# train-split rows (8.3 min here), evaluated on the same two sets. Not a pool of the rows it plans wrong as the shipped planner's
-# GRPO uses: that adapter failed 4 of the first 672 (scripts/grpo_hard_pool.py, twentieth session), too few to
-# train on; sampled at temperature 1.0, a solved prompt's group still differs in reward now and then.
+# train-split rows (8.3 min here), evaluated on the same two sets. Not a pool of the rows it plans wrong, as the
+# shipped planner's GRPO uses: that adapter failed 4 of the first 672 (scripts/grpo_hard_pool.py, twentieth
+# session), too few to train on; sampled at temperature 1.0, a solved prompt's group still differs in reward
+# now and then.
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 GT=${GT:-.venv/bin/graphthink}
