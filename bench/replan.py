@@ -5,12 +5,14 @@ only the world reveals). Every configuration runs the same tasks in one process:
 
 - rows full, no_replan, no_replan_low, no_replan_high, no_memory: decisions by the rule-based replanner
   (task graph + scene graph) on all tasks;
-- with --llm N: on the first N tasks of each category, the full system with the bundled SmolLM2-135M as the
-  replanner (rule fallback), unconstrained and graph-constrained, and the "replaced planner" row: the initial
-  plan from the LLM zero-shot planner instead of the task-graph-informed plan, with full replanning; the
-  rule-based full system on the same subset is printed beside them. The model is loaded once.
+- with --llm N: on the first N tasks of each category, the full system with a model as the replanner (rule
+  fallback; `--model`, as `graphthink run --model` takes it: default the shipped planner, `base` the untrained
+  SmolLM2-135M, or an adapter directory such as a trained replanner's), unconstrained and graph-constrained, and
+  the "replaced planner" row: the initial plan from that model's zero-shot planner instead of the
+  task-graph-informed plan, with full replanning; the rule-based full system on the same subset is printed beside
+  them. The model is loaded once.
 
-    python bench/replan.py --n 60 [--llm 2] [--out bench/results/replan.md]
+    python bench/replan.py --n 60 [--llm 2] [--model DIR] [--out bench/results/replan.md]
 """
 
 from __future__ import annotations
@@ -69,6 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--n", type=int, default=60, help="tasks per category (default 60: 240 tasks)")
     ap.add_argument("--llm", type=int, default=0, help="tasks per category for the LLM rows (0: none)")
+    ap.add_argument("--model", default=None, help="the LLM rows' model (default: the shipped planner)")
     ap.add_argument("--out", type=Path, default=None, help="write the markdown report here (atomically)")
     args = ap.parse_args(argv)
 
@@ -97,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
     full = {t.episode: t for t in results["full"]}
     sources = collections.Counter((d["source"], d["verdict"]) for t in results["full"] for s in t.subtasks
                                   if (d := s.decision))
-    llm_lines, decisions = _llm_rows(args.llm, tasks, domain, vocab, full) if args.llm else ([], {})
+    llm_lines, decisions = _llm_rows(args.llm, tasks, domain, vocab, full, args.model) if args.llm else ([], {})
 
     cmd = "python bench/replan.py " + " ".join(argv if argv is not None else sys.argv[1:])
     report = [
@@ -118,8 +121,9 @@ def main(argv: list[str] | None = None) -> int:
         + ", ".join(f"{s}/{v} {n}" for (s, v), n in sorted(sources.items())) + ".",
     ]
     if llm_lines:
-        report += ["", f"## With the bundled model (first {args.llm} task(s) of each category)", "",
-                   "Replanner decisions by SmolLM2-135M (rule fallback), unconstrained and with the revision grammar; "
+        report += ["", f"## With a model (`--model {args.model or 'default'}`; first {args.llm} task(s) of each "
+                   "category)", "",
+                   "Replanner decisions by the model (rule fallback), unconstrained and with the revision grammar; "
                    "the replaced planner: the LLM zero-shot planner (graph-constrained, with verification) instead of "
                    "the first plan, rule replanner. Every decision of these rows is in `replan_llm_decisions.json`.",
                    "", HEADER, *llm_lines]
@@ -141,7 +145,7 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def _llm_rows(k, tasks, domain, vocab, full_rule):
+def _llm_rows(k, tasks, domain, vocab, full_rule, model):
     from tqdm import tqdm
 
     from graphthink.envs.alfred import AlfredWorld
@@ -156,17 +160,18 @@ def _llm_rows(k, tasks, domain, vocab, full_rule):
         if len(per[ep.category]) < k:
             per[ep.category].append(ep)
     subset = [ep for eps in per.values() for ep in eps]
-    backend = make_backend()
+    backend = make_backend(model=model)
+    label = f"`{model}`" if model else "model"
     lines = [_row("full, rule replanner (same subset)", [full_rule[e.id] for e in subset], 0.0, " (see above)")]
     decisions: dict[str, list] = {}
     for constrained in (False, True):
-        gen = ReplanGenerator(backend, max_new_tokens=64, constrained=constrained)
+        gen = ReplanGenerator(backend, constrained=constrained)
         t1 = time.perf_counter()
         traces = [run_episode(domain, vocab, ep, Replanner(domain, gen), ABLATIONS["full"])
                   for ep in tqdm(subset, desc=f"llm replanner constrained={constrained}", file=sys.stderr)]
         src = collections.Counter(d["source"] for t in traces for s in t.subtasks if (d := s.decision))
         used = f" (decisions: {', '.join(f'{s} {n}' for s, n in sorted(src.items()))})"
-        name = "full, SmolLM2-135M replanner" + (" + constrained decoding" if constrained else "")
+        name = f"full, {label} replanner" + (" + constrained decoding" if constrained else "")
         lines.append(_row(name, traces, time.perf_counter() - t1, used))
         decisions[name] = [{"episode": t.episode, "success": t.success, "decisions": [s.decision for s in t.subtasks
                                                                                     if s.decision]} for t in traces]
@@ -182,7 +187,7 @@ def _llm_rows(k, tasks, domain, vocab, full_rule):
         traces.append(run_episode(domain, vocab, replace(ep, plan=tuple(res.plan)), Replanner(domain),
                                   ABLATIONS["full"]))
     note = f" (plans verified: {valid}/{len(subset)}, mean length {statistics.mean(lengths):.1f})"
-    lines.append(_row("replaced planner (SmolLM2-135M zero-shot, constrained), rule replanner", traces,
+    lines.append(_row(f"replaced planner ({label} zero-shot, constrained), rule replanner", traces,
                       time.perf_counter() - t1, note))
     return lines, decisions
 

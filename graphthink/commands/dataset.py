@@ -1,5 +1,5 @@
-"""`graphthink dataset alfred|long|novel|composed|virtualhome|skill --out FILE`: generate a JSONL task set (schema:
-docs/datasets.md)."""
+"""`graphthink dataset alfred|long|novel|composed|virtualhome|skill|replan --out FILE`: generate a JSONL task set
+(schema: docs/datasets.md), or the LLM replanner's training rows (`replan --from ROWS`)."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from graphthink.datasets.rows import Row
 
-NAMES = ("alfred", "long", "novel", "composed", "virtualhome", "skill")
+NAMES = ("alfred", "long", "novel", "composed", "virtualhome", "skill", "replan")
 
 
 # composed-only options and their defaults (the parser's and _misplaced's one source)
@@ -33,7 +33,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "types joined in one train-scene task (training data); virtualhome: the VirtualHome train side "
                    "(annotated programs, programs with goals derived in the simulator, augmented variants) or its "
                    "test split as it is; skill: rows for the task types a domain extending virtualhome.gt adds "
-                   "(--domain, required), over the train programs' scenes (examples/new_skill)")
+                   "(--domain, required), over the train programs' scenes (examples/new_skill); replan: the LLM "
+                   "replanner's training rows, the rule replanner's decisions in the closed-loop episodes of the "
+                   "rows of --from (use train-split rows)")
     p.add_argument("--out", required=True, help="output JSONL file (written atomically)")
     p.add_argument("--split", default=None, choices=("train", "valid_seen", "valid_unseen", "test"),
                    help="alfred: ALFRED split (default train), scenes as ALFRED splits them; virtualhome: train "
@@ -71,6 +73,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="alfred, long, novel, composed: which of a scene's tools (its knives) a GT plan uses: one "
                         "drawn per row (default), or always the plan search's first (ButterKnife in every train "
                         "kitchen: the data of the shipped planner's first two stages)")
+    p.add_argument("--from", dest="source", default=None, metavar="ROWS",
+                   help="replan: the dataset rows (JSONL of `graphthink dataset`) whose episodes to run")
+    p.add_argument("--noise", default=None, metavar="MISS,WRONG",
+                   help="replan: seeded perception noise in the episodes' world (e.g. 0.5,0.3; default none)")
+    p.add_argument("--keep-per-revise", type=float, default=1.0,
+                   help="replan: at most this many checkpoint KEEPs per revision of an episode (default 1)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=run)
 
@@ -120,6 +128,17 @@ def _misplaced(args: argparse.Namespace) -> str | None:
         return "--hold-out"
     if args.kind == "skill" and (args.tools is not None or args.split is not None):
         return "--tools" if args.tools is not None else "--split"
+    if args.kind != "replan":
+        for value, flag in ((args.source, "--from"), (args.noise, "--noise")):
+            if value is not None:
+                return flag
+        if args.keep_per_revise != 1.0:
+            return "--keep-per-revise"
+    else:
+        for value, flag in ((args.split, "--split"), (args.tools, "--tools"), (args.domain, "--domain"),
+                            (args.n, "--n")):
+            if value is not None:
+                return flag
     return None
 
 
@@ -136,6 +155,8 @@ def run(args: argparse.Namespace) -> int:
         return _virtualhome(args)
     if args.kind == "skill":
         return _skill(args)
+    if args.kind == "replan":
+        return _replan(args)
     if args.domain is not None:
         print("graphthink dataset: error: --domain applies to 'virtualhome' only", file=sys.stderr)
         return 2
@@ -260,4 +281,50 @@ def _skill(args: argparse.Namespace) -> int:
               "train scenes; check the task's critical subtasks and goal", file=sys.stderr)
         return 1
     print(f"wrote {count} skill rows to {args.out}")
+    return 0
+
+
+def _replan(args: argparse.Namespace) -> int:
+    from compiler.atomic import write_chunks
+    from graphthink.datasets.rows import DatasetError, check_rows, output_problem, read_rows
+    from graphthink.domain import load_domain, resource
+    from graphthink.replanning.distill import replan_rows
+    from graphthink.replanning.episodes import parse_noise
+
+    def fail(message: str) -> int:
+        print(f"graphthink dataset: error: {message}", file=sys.stderr)
+        return 2
+
+    if args.source is None:
+        return fail("replan needs --from ROWS, the dataset rows whose episodes to run (e.g. the output of "
+                    "`graphthink dataset alfred --split train`)")
+    if not Path(args.source).is_file():
+        return fail(f"--from {args.source}: no such file")
+    problem = output_problem(args.out, args.source)
+    if problem:
+        return fail(problem)
+    if not args.keep_per_revise >= 0:
+        return fail(f"--keep-per-revise {args.keep_per_revise}: must be 0 or more")
+    try:
+        noise = parse_noise(args.noise, 0)
+        rows = read_rows(args.source)
+        domains = sorted({r.domain for r in rows})
+        if len(domains) != 1:
+            return fail(f"--from {args.source}: the rows name {len(domains)} domains ({', '.join(domains)}); "
+                        "the closed loop runs one")
+        domain = load_domain(resource(domains[0]))
+        check_rows(domain, rows, args.source)
+    except (ValueError, DatasetError) as e:
+        return fail(str(e))
+    stats: dict[str, int] = {}
+    levels = (noise.miss, noise.wrong_relation) if noise else None
+    out = replan_rows(domain, rows, levels, args.keep_per_revise, args.seed, progress=not args.quiet, stats=stats)
+    try:
+        write_chunks(args.out, (r.model_dump_json() + "\n" for r in _until_terminated(out)))
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    print(f"wrote {stats.get('keep', 0) + stats.get('revise', 0)} replanner rows to {args.out} (REVISE "
+          f"{stats.get('revise', 0)}, KEEP {stats.get('keep', 0)}; from {stats.get('episodes', 0)} episodes, "
+          f"{stats.get('failed episodes', 0)} of which missed the goal and gave none)")
     return 0

@@ -38,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
     from graphthink.domain import load_domain
     from graphthink.rewards import ablation_settings
     from graphthink.training.config import load_config, with_override
-    from graphthink.training.data import load_rows
+    from graphthink.training.data import is_replan_row, load_rows
     from graphthink.training.grpo import train
     from graphthink.training.sft import train_sft
 
@@ -73,6 +73,9 @@ def run(args: argparse.Namespace) -> int:
             raise ModelError(f"{config.init_adapter}: no such adapter directory (an SFT run's adapter/)")
         check_adapter(Path(config.init_adapter))
     rows = [r for path in args.dataset for r in load_rows(path)]
+    if config.stage == "grpo" and any(is_replan_row(r) for r in rows):
+        raise ValueError("GRPO rewards plans of planner rows; the replanner rows (`graphthink dataset replan`) "
+                         "train with --stage sft")
     label = " + ".join(args.dataset)
     if config.stage == "sft":
         domain = load_domain(args.domain) if args.domain is not None else None  # None: each row its own

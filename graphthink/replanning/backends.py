@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping, Sequence
 
 from graphthink.planner.backends import Backend
-from graphthink.replanning.prompt import SYSTEM
+from graphthink.replanning.prompt import replan_messages
 from gtdomain.decoding import ebnf, plan_rules
 from gtdomain.ir import Domain
 
@@ -27,7 +27,7 @@ def revision_grammar(domain: Domain, env_objects: Mapping[str, Iterable[str]], l
 class ReplanGenerator:
     """Adapts a planner backend to the replanner: one chat prompt in, one answer out."""
 
-    def __init__(self, backend: Backend, max_new_tokens: int = 96, constrained: bool = False) -> None:
+    def __init__(self, backend: Backend, max_new_tokens: int = 192, constrained: bool = False) -> None:
         self.backend = backend
         self.name = "llm" if backend.name in ("transformers", "openai") else backend.name
         self.max_new_tokens = max_new_tokens
@@ -38,6 +38,6 @@ class ReplanGenerator:
 
     def generate_many(self, prompts: Sequence[str], grammars: Sequence[str | None]) -> list[str]:
         """One answer per prompt, in one (batched) backend call."""
-        messages = [[{"role": "system", "content": SYSTEM}, {"role": "user", "content": p}] for p in prompts]
+        messages = [replan_messages(p) for p in prompts]
         constraint = list(grammars) if self.constrained else None
         return self.backend.generate(messages, self.max_new_tokens, constraint=constraint)

@@ -71,6 +71,7 @@ class Decision:
     trigger: Trigger
     raw: str = ""
     rejected: tuple[str, ...] = field(default=())  # why earlier candidates (the LLM's answer) were not used
+    prompt: str = ""  # the replanner prompt of this trigger (what the model reads; not in the trace JSON)
 
     def to_json(self) -> dict:
         return {"verdict": self.verdict, "source": self.source, "plan": [s.text() for s in self.plan],

@@ -1,4 +1,5 @@
-"""The replanner prompt (paper 3.3): original plan, current subtask, feedback, scene graph, goal."""
+"""The replanner prompt (paper 3.3): original plan, current subtask, feedback, scene graph, goal; and the chat
+messages it is sent as (one code path for inference and for training the replanner)."""
 
 from __future__ import annotations
 
@@ -36,3 +37,8 @@ def replan_prompt(domain: Domain, instruction: str, original: Sequence[Step], pl
         '<think>why</think><answer>{"high_level": ["Action(Arg, ...)", ...]}</answer> with the new remaining plan.',
     ]
     return "\n".join(lines)
+
+
+def replan_messages(prompt: str) -> list[dict[str, str]]:
+    """The chat turns the replanner's model sees for `prompt` (the system role, then the prompt)."""
+    return [{"role": "system", "content": SYSTEM}, {"role": "user", "content": prompt}]

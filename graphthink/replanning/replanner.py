@@ -14,6 +14,7 @@ Decision procedure (the `source` of each logged decision says which part made th
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 
 from graphthink.memory.memory import SceneGraphMemory
 from graphthink.plan import Step
@@ -44,14 +45,15 @@ class Replanner:
     def decide(self, trigger: Trigger, instruction: str, original: Sequence[Step], plan: Sequence[Step],
                memory: SceneGraphMemory, env_objects: Mapping[str, Sequence[str]]) -> Decision:
         plan = tuple(plan)
-        decision = self._decide(trigger, instruction, tuple(original), plan, memory, env_objects)
+        prompt = replan_prompt(self.domain, instruction, original, plan, trigger, memory.lines())
+        decision = replace(self._decide(trigger, prompt, plan, memory, env_objects), prompt=prompt)
         if decision.verdict == "revise":
             self.revisions += 1
         self.log.append(decision)
         return decision
 
-    def _decide(self, trigger: Trigger, instruction: str, original: tuple[Step, ...], plan: tuple[Step, ...],
-                memory: SceneGraphMemory, env_objects: Mapping[str, Sequence[str]]) -> Decision:
+    def _decide(self, trigger: Trigger, prompt: str, plan: tuple[Step, ...], memory: SceneGraphMemory,
+                env_objects: Mapping[str, Sequence[str]]) -> Decision:
         rest = plan[trigger.resume:]
         error = trigger.kind == LOW_LEVEL_ERROR
         if self.revisions >= self.max_replans:
@@ -63,7 +65,6 @@ class Replanner:
         if self.backend is not None:
             last = plan[trigger.resume - 1].action if trigger.resume else None
             grammar = revision_grammar(self.domain, env_objects, last) if self.backend.constrained else None
-            prompt = replan_prompt(self.domain, instruction, original, plan, trigger, memory.lines())
             raw = self.backend.generate(prompt, grammar)
             parsed = parse_verdict(raw)
             if parsed.verdict == "revise" and parsed.steps:

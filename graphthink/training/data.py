@@ -1,7 +1,8 @@
 """Training rows (the datasets' JSONL schema) and the GRPO prompt dataset built from them.
 
-A row needs `instruction`, `env_objects` (meta-class -> type names) and `gt_plan` (step texts); `critical`,
-`task_type`, `goal` and `id` are used when present (the columns reach the reward functions by name).
+A planner row needs `instruction`, `env_objects` (meta-class -> type names) and `gt_plan` (step texts);
+`critical`, `task_type`, `goal` and `id` are used when present (the columns reach the reward functions by name).
+A replanner row (`"kind": "replan"`, `graphthink dataset replan`) needs `prompt` and `answer` (texts): SFT only.
 """
 
 from __future__ import annotations
@@ -16,6 +17,23 @@ from graphthink.planner.prompting import PromptBuilder
 from gtdomain.ir import Domain
 
 REQUIRED = ("instruction", "env_objects", "gt_plan")
+REPLAN_REQUIRED = ("prompt", "answer")
+
+
+def is_replan_row(row: dict[str, Any]) -> bool:
+    return row.get("kind") == "replan"
+
+
+def _row_problem(row: dict[str, Any]) -> str | None:
+    if is_replan_row(row):
+        missing = [k for k in REPLAN_REQUIRED if not isinstance(row.get(k), str) or not row[k]]
+        return f"replanner row lacks a text {', '.join(missing)}" if missing else None
+    missing = [k for k in REQUIRED if k not in row]
+    if missing:
+        return f"row lacks {', '.join(missing)}"
+    if not isinstance(row["env_objects"], dict) or not isinstance(row["gt_plan"], list):
+        return "env_objects must be an object and gt_plan a list"
+    return None
 
 
 def load_rows(path: str | Path) -> list[dict[str, Any]]:
@@ -34,11 +52,9 @@ def load_rows(path: str | Path) -> list[dict[str, Any]]:
                 raise ValueError(f"{p}:{n}:{err.colno}: invalid JSON: {err.msg}") from None
             if not isinstance(row, dict):
                 raise ValueError(f"{p}:{n}:1: a row must be a JSON object")
-            missing = [k for k in REQUIRED if k not in row]
-            if missing:
-                raise ValueError(f"{p}:{n}:1: row lacks {', '.join(missing)}")
-            if not isinstance(row["env_objects"], dict) or not isinstance(row["gt_plan"], list):
-                raise ValueError(f"{p}:{n}:1: env_objects must be an object and gt_plan a list")
+            problem = _row_problem(row)
+            if problem:
+                raise ValueError(f"{p}:{n}:1: {problem}")
             rows.append(row)
     if not rows:
         raise ValueError(f"{p}: the dataset is empty")

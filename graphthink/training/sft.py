@@ -20,8 +20,9 @@ from typing import Any
 
 from graphthink.domain import load_domain, resource, row_domain
 from graphthink.plan import Step, format_answer
+from graphthink.replanning.prompt import replan_messages
 from graphthink.training.config import TrainConfig
-from graphthink.training.data import prompt_text
+from graphthink.training.data import is_replan_row, prompt_text
 from graphthink.training.grpo import TrainResult, _latest_checkpoint
 from graphthink.training.metrics import MetricsLog, StopAt, StopFile, plot_loss
 from graphthink.training.prefix_loss import shared_prefix_loss
@@ -66,13 +67,18 @@ def sft_records(domain: Domain | None, rows: list[dict[str, Any]], strategy: str
                 max_rows: int | None = None) -> list[dict[str, Any]]:
     """Conversational prompt-completion records (shuffled with `seed`, the first `max_rows` kept). `domain`
     prompts every row; None prompts each row in its own domain (`row_domain`), as evaluation does, so one run can
-    train one adapter on several domains."""
+    train one adapter on several domains. A replanner row is sent as the replanner sends its prompt
+    (`replan_messages`), so one adapter can learn to plan and to replan."""
     rows = list(rows)
     random.Random(seed).shuffle(rows)
     if max_rows is not None:
         rows = rows[:max_rows]
     out = []
     for row in rows:
+        if is_replan_row(row):
+            out.append({"prompt": replan_messages(row["prompt"]),
+                        "completion": [{"role": "assistant", "content": row["answer"]}]})
+            continue
         steps = [Step.parse(s) if isinstance(s, str) else None for s in row["gt_plan"]]
         if any(s is None for s in steps):
             raise ValueError(f"row {row.get('id', '?')}: gt_plan steps must be texts like 'Action(Arg, ...)'")
