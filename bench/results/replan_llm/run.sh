@@ -1,11 +1,10 @@
 #!/usr/bin/env bash
 # The LLM replanner trained (issue 12, the closed loop with the trained planner; paper 3.3): the shipped planner
-# trained a further 48 SFT steps (configs/sft_replanner.yaml) on the rule replanner's decisions in closed-loop
-# episodes of 400 train-split rows (`graphthink dataset replan`, noiseless and with perception noise 0.3,0.2)
-# beside 400 train-split and 652 composed planner rows as replay, so that one adapter plans and replans. Then the
-# closed loop on the first 96 valid_unseen rows with the LLM replanner (the new adapter, and the shipped one) and
-# the rule replanner, the planner alone on the full valid_unseen, and the replanning benchmark set.
-# About 50 min of training and 45 min of evaluation on 2 AVX2 cores (float32).
+# trained further for 32 steps of a 48-step SFT schedule (configs/sft_replanner.yaml) on the rule replanner's
+# decisions in closed-loop episodes of 400 train-split rows (`graphthink dataset replan`, noiseless and with
+# perception noise 0.3,0.2), beside 400 train-split and 652 composed planner rows as replay, so that one adapter
+# plans and replans. Then the closed loop on the first 96 valid_unseen rows with the rule replanner and with the
+# new adapter as the LLM replanner, the replanning benchmark set, and the planner alone on the full valid_unseen. About 50 min of training and 45 min of evaluation on 2 AVX2 cores (float32).
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 GT=${GT:-.venv/bin/graphthink}
@@ -25,14 +24,15 @@ mkdir -p $R/data $TG/data $OUT data/generated
 [ -s $R/data/replan.jsonl ] || $GT dataset replan --from $TG/data/train.jsonl --out $R/data/replan.jsonl --quiet
 [ -s $R/data/replan_noise.jsonl ] || $GT dataset replan --from $TG/data/train.jsonl --noise 0.3,0.2 --seed 1 \
     --out $R/data/replan_noise.jsonl --quiet
-[ -d $R/sft/adapter ] || $GT train --config configs/sft_replanner.yaml --max-steps 48 \
+[ -d $R/sft/adapter ] || $GT train --config configs/sft_replanner.yaml --max-steps 48 --stop-after 32 \
     --dataset $R/data/replan.jsonl --dataset $R/data/replan_noise.jsonl \
     --dataset $TG/data/train.jsonl --dataset $TG/data/composed.jsonl --output $R/sft
 E="$GT eval --planner llm --state-aware --batch-size 48 --threads 2 --quiet"
 L="$E --dataset $VU --n 96 --ablation full"
+[ -s $OUT/loop-rule-trained/results.json ] || $L --model $R/sft/adapter --report $OUT/loop-rule-trained
 [ -s $OUT/loop-llm-trained/results.json ] || $L --model $R/sft/adapter --replanner llm --constrained \
     --report $OUT/loop-llm-trained
-[ -s $OUT/loop-rule-trained/results.json ] || $L --model $R/sft/adapter --report $OUT/loop-rule-trained
-[ -s $OUT/loop-llm-shipped/results.json ] || $L --replanner llm --constrained --report $OUT/loop-llm-shipped
-[ -s $OUT/VU/results.json ] || $E --model $R/sft/adapter --dataset $VU --report $OUT/VU
+# (the shipped adapter as the LLM replanner equals the rule replanner task for task on all 821 rows: it only keeps;
+# bench/results/eval_grpo13/loop-llm/)
 [ -s $OUT/replan.md ] || $PY bench/replan.py --n 60 --llm 5 --model $R/sft/adapter --out $OUT/replan.md
+[ -s $OUT/VU/results.json ] || $E --model $R/sft/adapter --dataset $VU --report $OUT/VU
