@@ -313,6 +313,10 @@ def _replan(args: argparse.Namespace) -> int:
             return fail(f"--from {args.source}: the rows name {len(domains)} domains ({', '.join(domains)}); "
                         "the closed loop runs one")
         domain = load_domain(resource(domains[0]))
+        if "alfred" not in domain.translations:
+            return fail(f"--from {args.source}: the rows' domain {domains[0]} has no 'translate alfred' block, so "
+                        "the ALFRED world cannot run their episodes (use ALFRED rows, e.g. `graphthink dataset "
+                        "alfred --split train`)")
         check_rows(domain, rows, args.source)
     except (ValueError, DatasetError) as e:
         return fail(str(e))

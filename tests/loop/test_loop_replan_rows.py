@@ -98,6 +98,17 @@ def test_cli_bad_input_is_one_line_and_writes_nothing(tmp_path, train_rows, caps
     assert not out.exists()
 
 
+def test_cli_refuses_rows_the_alfred_world_cannot_run(tmp_path, capsys):
+    src, out = tmp_path / "vh.jsonl", tmp_path / "replan.jsonl"
+    row = {"id": "vh-0", "domain": "domains/virtualhome.gt", "task_type": "watch_tv", "floor_plan": "TrimmedTestScene1",
+           "seed": 0, "instruction": "Watch TV.", "env_objects": {"obj": ["television"]}, "gt_plan": [],
+           "critical": [], "goal": [], "horizon": 0, "task_args": {}}
+    src.write_text(json.dumps(row) + "\n", encoding="utf-8")
+    assert main(["dataset", "replan", "--from", str(src), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "no 'translate alfred' block" in err and "Traceback" not in err and not out.exists()
+
+
 def test_training_data_checks_replanner_rows(tmp_path):
     path = tmp_path / "bad.jsonl"
     path.write_text(json.dumps({"kind": "replan", "prompt": "Goal: x"}) + "\n", encoding="utf-8")
