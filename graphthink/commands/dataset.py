@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from graphthink.datasets.rows import Row
+    from graphthink.replanning.distill import ReplanRow
 
 NAMES = ("alfred", "long", "novel", "composed", "virtualhome", "skill", "replan")
 
@@ -102,7 +103,7 @@ def _until_terminated(rows: Iterable[Row]) -> Iterator[Row]:
         raise KeyboardInterrupt
 
 
-def _write(out: str, rows: Iterable[Row]) -> int | None:
+def _write(out: str, rows: Iterable[Row | ReplanRow]) -> int | None:
     """Write the rows to `out` (atomically); None when Ctrl-C or SIGTERM stopped it (no file is left behind)."""
     from graphthink.datasets.rows import write_rows
 
@@ -285,7 +286,8 @@ def _skill(args: argparse.Namespace) -> int:
 
 
 def _replan(args: argparse.Namespace) -> int:
-    from compiler.atomic import write_chunks
+    from collections import Counter
+
     from graphthink.datasets.rows import DatasetError, check_rows, output_problem, read_rows
     from graphthink.domain import load_domain, resource
     from graphthink.replanning.distill import replan_rows
@@ -303,8 +305,8 @@ def _replan(args: argparse.Namespace) -> int:
     problem = output_problem(args.out, args.source)
     if problem:
         return fail(problem)
-    if not args.keep_per_revise >= 0:
-        return fail(f"--keep-per-revise {args.keep_per_revise}: must be 0 or more")
+    if not 0 <= args.keep_per_revise < float("inf"):
+        return fail(f"--keep-per-revise {args.keep_per_revise}: must be a finite number, 0 or more")
     try:
         noise = parse_noise(args.noise, 0)
         rows = read_rows(args.source)
@@ -320,15 +322,12 @@ def _replan(args: argparse.Namespace) -> int:
         check_rows(domain, rows, args.source)
     except (ValueError, DatasetError) as e:
         return fail(str(e))
-    stats: dict[str, int] = {}
+    stats: Counter[str] = Counter()
     levels = (noise.miss, noise.wrong_relation) if noise else None
     out = replan_rows(domain, rows, levels, args.keep_per_revise, args.seed, progress=not args.quiet, stats=stats)
-    try:
-        write_chunks(args.out, (r.model_dump_json() + "\n" for r in _until_terminated(out)))
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
+    if _write(args.out, out) is None:
         return 130
-    print(f"wrote {stats.get('keep', 0) + stats.get('revise', 0)} replanner rows to {args.out} (REVISE "
-          f"{stats.get('revise', 0)}, KEEP {stats.get('keep', 0)}; from {stats.get('episodes', 0)} episodes, "
-          f"{stats.get('failed episodes', 0)} of which missed the goal and gave none)")
+    print(f"wrote {stats['keep'] + stats['revise']} replanner rows to {args.out} (REVISE {stats['revise']}, KEEP "
+          f"{stats['keep']}; from {stats['episodes']} episodes, {stats['failed episodes']} of which missed the goal "
+          "and gave none)")
     return 0

@@ -12,6 +12,7 @@ them (drawn with the seed) so that the rows teach both verdicts.
 from __future__ import annotations
 
 import random
+from collections import Counter
 from collections.abc import Iterable, Iterator, Sequence
 
 from pydantic import BaseModel, ConfigDict
@@ -47,12 +48,12 @@ def answer_text(decision: Decision) -> str:
 
 
 def _learnable(decisions: Sequence[Decision]) -> list[Decision]:
-    return [d for d in decisions if d.source == "rule" and d.verdict in ("keep", "revise") and d.prompt]
+    return [d for d in decisions if d.source == "rule" and d.verdict in ("keep", "revise")]
 
 
 def replan_rows(domain: Domain, rows: Iterable[Row], noise: tuple[float, float] | None = None,
                 keep_per_revise: float = 1.0, seed: int = 0, progress: bool = False,
-                stats: dict[str, int] | None = None) -> Iterator[ReplanRow]:
+                stats: Counter[str] | None = None) -> Iterator[ReplanRow]:
     """The learnable decisions of each row's closed-loop episode (full loop, rule replanner, the row's GT plan;
     with `noise` (miss, wrong) the world's perception noise seeded by the row). `stats` counts episodes run,
     episodes that failed (their decisions are dropped) and the rows written by verdict."""
@@ -63,15 +64,15 @@ def replan_rows(domain: Domain, rows: Iterable[Row], noise: tuple[float, float] 
 
     rng = random.Random(seed)
     vocab = Vocabulary(domain)
-    counts = stats if stats is not None else {}
+    counts = stats if stats is not None else Counter()
     rows = list(rows)
     for row in tqdm(rows, desc="dataset replan", unit="episode", disable=not progress):
         replanner = Replanner(domain)
         world_noise = PerceptionNoise(noise[0], noise[1], row.seed) if noise else None
         trace = run_episode(domain, vocab, from_row(row, world_noise), replanner, ablation("full"))
-        counts["episodes"] = counts.get("episodes", 0) + 1
+        counts["episodes"] += 1
         if not trace.success:
-            counts["failed episodes"] = counts.get("failed episodes", 0) + 1
+            counts["failed episodes"] += 1
             continue
         decisions = _learnable(replanner.log)
         revisions = sum(d.verdict == "revise" for d in decisions)
@@ -80,6 +81,6 @@ def replan_rows(domain: Domain, rows: Iterable[Row], noise: tuple[float, float] 
         for i, d in enumerate(decisions):
             if d.verdict == "keep" and i not in kept:
                 continue
-            counts[d.verdict] = counts.get(d.verdict, 0) + 1
+            counts[d.verdict] += 1
             yield ReplanRow(id=f"{row.id}#{i}", domain=row.domain, task=row.id, trigger=d.trigger.kind,
                             prompt=d.prompt, answer=answer_text(d))

@@ -4,6 +4,7 @@ replanner's own prompt and answer contract, trained as the replanner is asked.""
 from __future__ import annotations
 
 import json
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -31,7 +32,7 @@ def train_rows(alfred_rows):
 
 @pytest.fixture(scope="module")
 def rows(alfred_domain, train_rows):
-    stats: dict[str, int] = {}
+    stats: Counter[str] = Counter()
     out = list(replan_rows(alfred_domain, train_rows, stats=stats))
     return out, stats
 
@@ -85,6 +86,7 @@ def test_cli_writes_rows_training_reads(tmp_path, train_rows, capsys):
     (["dataset", "replan", "--from", "{missing}", "--out", "{out}"], "no such file"),
     (["dataset", "replan", "--from", "{src}", "--out", "{src}"], "would replace the input"),
     (["dataset", "replan", "--from", "{src}", "--out", "{out}", "--noise", "2,0"], "lie in [0, 1]"),
+    (["dataset", "replan", "--from", "{src}", "--out", "{out}", "--keep-per-revise", "inf"], "a finite number"),
     (["dataset", "replan", "--from", "{src}", "--out", "{out}", "--split", "train"], "--split does not apply"),
     (["dataset", "alfred", "--from", "{src}", "--out", "{out}"], "--from does not apply"),
 ])
