@@ -8,6 +8,7 @@ lora:
   dropout: 0.0
   target_modules: all-linear
 prompt: compact
+rerank_k: 5            # the planner weighs its plan against the 5 most similar training tasks' (retrieval.jsonl)
 seed: 0
 torch_threads: 2
 sft:                   # passed verbatim to trl.SFTConfig

@@ -133,18 +133,40 @@ def planner_for(domain_name: str) -> str | None:
     return str(path) if path is not None and (path / "adapter_config.json").is_file() else None
 
 
-def default_strategy(model: str | None) -> str:
-    """The prompt a model was trained on (its adapter's graphthink.json says; `compact` for the shipped planner),
-    else the paper's task-graph prompt (the untrained base, plain HF directories, servers)."""
+def _card(model: str | None) -> dict:
+    """The training facts of an adapter (its graphthink.json), {} for the base, servers and plain HF dirs."""
     if model is not None and model != "planner" and (model.lower() in BASE_ALIASES or "://" in model):
-        return "task_graph"
+        return {}
     path = PLANNER_DIR if model is None or model == "planner" else Path(model).expanduser()
     try:
         card = json.loads((path / "graphthink.json").read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError):
-        return "task_graph"
-    prompt = card.get("prompt") if isinstance(card, dict) else None
+        return {}
+    return card if isinstance(card, dict) else {}
+
+
+def default_strategy(model: str | None) -> str:
+    """The prompt a model was trained on (its adapter's graphthink.json says; `compact` for the shipped planner),
+    else the paper's task-graph prompt (the untrained base, plain HF directories, servers)."""
+    prompt = _card(model).get("prompt")
     return prompt if isinstance(prompt, str) else "task_graph"
+
+
+def card_count(model: str | None, key: str, default: int) -> int:
+    """A positive count an adapter's graphthink.json sets (`examples_k`, `rerank_k`), else `default`."""
+    value = _card(model).get(key, default)
+    return value if isinstance(value, int) and not isinstance(value, bool) and value >= 0 else default
+
+
+def retrieval_rows(model: str | None) -> list | None:
+    """The solved tasks an adapter retrieves from (its RETRIEVAL_FILE: instructions and plans of its training
+    rows), for a retrieving prompt or reranking; None where it ships none."""
+    from graphthink.planner.prompting import RETRIEVAL_FILE, load_examples
+
+    if not _card(model):
+        return None
+    path = (PLANNER_DIR if model is None or model == "planner" else Path(model).expanduser()) / RETRIEVAL_FILE
+    return load_examples(path) if path.is_file() else None
 
 
 @lru_cache(maxsize=2)

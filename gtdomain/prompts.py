@@ -20,7 +20,7 @@ import jinja2
 
 from gtdomain.ir import Domain, Literal, Subtask, TaskType
 
-STRATEGIES = ("task_graph", "compact", "zero_shot", "few_shot", "cot", "rag")
+STRATEGIES = ("task_graph", "compact", "compact_rag", "zero_shot", "few_shot", "cot", "rag")
 OUTPUT_FORMAT = '<think>reasoning</think><answer>{"high_level": ["Action(Arg, ...)", ...]}</answer>'
 
 _ENV = jinja2.Environment(undefined=jinja2.StrictUndefined, keep_trailing_newline=True, autoescape=False)
@@ -258,11 +258,17 @@ def prompt_template(domain: Domain, strategy: str = "task_graph") -> str:
     """The jinja2 template text of a strategy's prompt, with the domain-static parts filled in.
 
     `compact` is the trained planner's prompt (~100 tokens): one header line naming the domain, the scene's
-    objects per meta-class and the instruction. The task graph is learnt in training, not restated per call."""
+    objects per meta-class and the instruction. The task graph is learnt in training, not restated per call.
+    `compact_rag` is `compact` with the most similar solved tasks (instruction and answer) before the
+    instruction, retrieved from the planner's training rows."""
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown prompting strategy {strategy!r}; choose from {', '.join(STRATEGIES)}")
     if strategy == "compact":
         return _escape(COMPACT_HEADER.format(domain=domain.name)) + "\n" + _ENV_BLOCK.split("\n", 1)[1]
+    if strategy == "compact_rag":  # the scene first (a prefix every prompt of one scene shares), then the examples
+        objects, instruction = _ENV_BLOCK.split("\n", 1)[1].rsplit("Instruction:", 1)
+        return (_escape(COMPACT_HEADER.format(domain=domain.name)) + "\n" + objects.rstrip("\n") + "\n"
+                + "Similar solved tasks:" + _EXAMPLES_BLOCK.rstrip("\n") + "\nInstruction:" + instruction)
     graph = strategy == "task_graph"
     parts = [_escape(role_text(domain)), ""]
     parts.append(_escape(_lines("Meta-classes:", class_lines(domain))))
@@ -317,6 +323,6 @@ def default_context(domain: Domain, strategy: str) -> dict:
     if strategy == "task_graph":
         ex = default_example(domain)
         return {"examples": [ex] if ex else []}
-    if strategy in ("few_shot", "rag"):
+    if strategy in ("few_shot", "rag", "compact_rag"):
         return {"examples": domain_examples(domain)[:3]}
     return {"examples": []}

@@ -10,6 +10,7 @@ from pathlib import Path
 from graphthink.ablations import ABLATIONS
 
 ENVS = ("alfred", "virtualhome")
+MAX_RERANK = 50  # solved tasks a plan is weighed against (each costs one scoring pass of its answer)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -40,6 +41,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="state-aware constrained decoding: only subtasks whose preconditions hold (implies "
                         "--constrained)")
     p.add_argument("--no-verify", action="store_true", help="LLM: no verify -> feedback -> correct loop")
+    p.add_argument("--rerank", type=int, default=None, metavar="K",
+                   help="virtualhome LLM: weigh the plan against the verified plans of the K most similar solved "
+                        "train tasks by the model's likelihood (default: the model card's rerank_k; 0: off)")
     p.add_argument("--dtype", default="auto", choices=("auto", "float32", "bfloat16"),
                    help="LLM weights (local backend; auto: bfloat16 where the CPU has AMX/AVX512-BF16)")
     p.add_argument("--threads", type=int, default=1, help="LLM: torch intra-op threads (default 1)")
@@ -72,6 +76,9 @@ def run(args: argparse.Namespace) -> int:
         check_replaceable(Path(args.report), is_report_dir, "an eval report")  # refuse before any work
     if args.env == "virtualhome":
         return _run_virtualhome(args)
+    if args.rerank is not None:
+        return _fail("--rerank is for --env virtualhome (the ALFRED planners ship no solved tasks to rerank "
+                     "against)")
     if args.dataset is None:
         return _fail("--dataset is required with --env alfred")
     if args.replanner != "rule" and not args.ablation:
@@ -165,6 +172,8 @@ def _run_virtualhome(args: argparse.Namespace) -> int:
                      "test split; --limit N subsamples it)")
     if args.n is not None and args.n <= 0:
         return _fail(f"--limit {args.n}: must be positive")
+    if args.rerank is not None and not 0 <= args.rerank <= MAX_RERANK:
+        return _fail(f"--rerank {args.rerank}: must be 0 (off) to {MAX_RERANK}")
     names, err = _names(args.planner, VH_PLANNERS, "planner for --env virtualhome")
     if err:
         return _fail(err)
@@ -180,7 +189,7 @@ def _run_virtualhome(args: argparse.Namespace) -> int:
                      "domains/alfred_virtualhome.gt)")
     res = virtualhome.run(domain, names, args.report, args.n, args.backend, args.model, args.strategy,
                           args.constrained, not args.no_verify, progress=not args.quiet,
-                          state_aware=args.state_aware)
+                          state_aware=args.state_aware, rerank=args.rerank)
     for label, js in res.items():
         s = virtualhome_summary(js)
         print(f"{label}: success {s['success']}% (class level {s['class_success']}%)  executable "

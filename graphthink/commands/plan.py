@@ -46,7 +46,7 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     from graphthink.domain import load_domain
     from graphthink.instructions import MAX_INSTRUCTION_CHARS, check_plan
-    from graphthink.planner import Planner, load_examples, load_objects, make_backend
+    from graphthink.planner import Planner, Reranker, load_examples, load_objects, make_backend
 
     if args.max_iterations < 1:
         print("graphthink plan: error: --max-iterations must be at least 1", file=sys.stderr)
@@ -64,16 +64,19 @@ def run(args: argparse.Namespace) -> int:
         return 2
     domain = load_domain(args.domain)
     env = load_objects(domain, args.objects)
-    examples = load_examples(args.examples) if args.examples else None
-    from graphthink.models import default_strategy, planner_for
+    from graphthink.models import card_count, default_strategy, planner_for, retrieval_rows
 
     local = args.backend in (None, "transformers")
     model = args.model or (planner_for(domain.name) if local else None)
+    examples = load_examples(args.examples) if args.examples else retrieval_rows(model)
     backend = make_backend(args.backend, model, **({"threads": args.threads} if local else {}))
     strategy = args.strategy or default_strategy(model)
+    # a planner that ships its solved training tasks reranks against them (its card's rerank_k; rerank.py)
+    shown, solved = card_count(model, "rerank_k", 0) if local else 0, retrieval_rows(model)
     planner = Planner(domain, backend, strategy=strategy, constrained=args.constrained, state_aware=args.state_aware,
                       verify=not args.no_verify, max_iterations=args.max_iterations,
-                      max_new_tokens=args.max_new_tokens, examples=examples, retriever=args.retriever)
+                      max_new_tokens=args.max_new_tokens, examples=examples, k=card_count(model, "examples_k", 3),
+                      retriever=args.retriever, rerank=Reranker(solved, shown) if shown and solved else None)
     result = planner.plan(args.instruction, env)
     checks = check_plan(domain, args.instruction, env, result.plan)
     code = 0 if checks.passed else 1

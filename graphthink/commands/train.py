@@ -76,6 +76,9 @@ def run(args: argparse.Namespace) -> int:
     if config.stage == "grpo" and any(is_replan_row(r) for r in rows):
         raise ValueError("GRPO rewards plans of planner rows; the replanner rows (`graphthink dataset replan`) "
                          "train with --stage sft")
+    if config.stage == "grpo" and config.prompt == "compact_rag":
+        raise ValueError("prompt compact_rag trains with --stage sft: GRPO's prompts do not show each row its "
+                         "retrieved examples")
     label = " + ".join(args.dataset)
     if config.stage == "sft":
         domain = load_domain(args.domain) if args.domain is not None else None  # None: each row its own

@@ -8,7 +8,8 @@ annotations (178 of 520), their goal derived from the program's own effect on th
 the program rewritten onto another class with the same properties, its instruction too, its goal derived
 again) and another order of independent subtasks (`reorder`: adjacent steps on disjoint objects swapped,
 kept if the swapped plan still reaches the goal). Test side: the 105 test tasks as they are, nothing added.
-Unannotated programs identical to a test program are left out. Every row's GT plan is executed in the
+Unannotated programs identical to a test program are left out, and so is every train-side task whose
+instruction is a test task's (VirtualHome gives a few programs one description: train 229_1 and test 764_2). Every row's GT plan is executed in the
 simulator and kept only if it reaches its goal (class level: `Goal.unmet(by_class=True)`).
 
 A row's `env_objects` is the planner's view (`scene.scene_objects`: the scene, not the GT program); `goal`
@@ -211,16 +212,18 @@ def train_sources(domain: Domain, augment: bool = True) -> Iterator[tuple[Source
     """(source, plan or None for the task's own GT plan) of every train-side task, each checked in the
     simulator."""
     train, test = split(load_tasks())
+    test_texts = {t.instruction for t in test}  # VirtualHome gives some programs one description: 229_1, 764_2
     base = chain((Source("annotated", t) for t in train),
                  (Source("derived", t) for t in unannotated_tasks({t.program for t in test})))
     for src in base:
-        if not _reaches(domain, src.task, src.task.plan_steps()):
+        if src.task.instruction in test_texts or not _reaches(domain, src.task, src.task.plan_steps()):
             continue
         yield src, None
         if not augment:
             continue
         swapped = swap_class(src.task)
-        if swapped is not None and _reaches(domain, swapped, swapped.plan_steps()):
+        if swapped is not None and swapped.instruction not in test_texts and \
+                _reaches(domain, swapped, swapped.plan_steps()):
             yield Source(f"{src.kind}+swap", swapped), None
         order = reorder(domain, src.task)
         if order is not None:
@@ -236,6 +239,12 @@ def _train_side_bases() -> dict[tuple[str, str], VHTask]:
     bases = {(t.id, "annotated"): t for t in train}
     bases.update({(t.id, "derived"): t for t in unannotated_tasks({t.program for t in test})})
     return bases
+
+
+def train_row_source(row_id: str) -> str | None:
+    """The program id of a train-side row (`vh-train-0012-7_1-annotated+swap` -> `7_1`), None for another id."""
+    m = _TRAIN_ID.fullmatch(row_id)
+    return m["task"] if m else None
 
 
 @lru_cache(maxsize=1024)

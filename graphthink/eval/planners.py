@@ -89,7 +89,7 @@ def make_planner(name: str, domain: Domain, **opts: Any) -> Any:
     if name == "search":
         return SearchPlanner(domain, mode=opts.get("mode", "beam"), width=int(opts.get("width", 4)))
     if name == "llm":
-        from graphthink.models import default_strategy
+        from graphthink.models import card_count, default_strategy, retrieval_rows
         from graphthink.planner import Planner as LLMPlanner
         from graphthink.planner import make_backend
 
@@ -98,9 +98,10 @@ def make_planner(name: str, domain: Domain, **opts: Any) -> Any:
         backend = make_backend(opts.get("backend"), opts.get("model"), **extra)
         strategy = opts.get("strategy") or default_strategy(opts.get("model"))
         state_aware = bool(opts.get("state_aware", False))
+        examples, k = retrieval_rows(opts.get("model")), card_count(opts.get("model"), "examples_k", 3)
         planner = LLMPlanner(domain, backend, strategy=strategy, constrained=bool(opts.get("constrained", False)),
                              verify=bool(opts.get("verify", True)), max_iterations=int(opts.get("max_iterations", 3)),
-                             state_aware=state_aware)
+                             state_aware=state_aware, examples=examples, k=k)
         mode = "-state" if state_aware else "-constrained" if opts.get("constrained") else ""
         planner.name = f"llm-{strategy}{mode}"
         return planner

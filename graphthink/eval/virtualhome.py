@@ -64,17 +64,20 @@ def oracle_plan_fn(domain: Domain) -> PlanFn:
 
 
 def llm_plan_fn(domain: Domain, train: Sequence[VHTask], backend, strategy: str, constrained: bool,
-                verify: bool, k: int = 2, state_aware: bool = False, **planner_opts: Any) -> PlanFn:
-    """The LLM planner as a PlanFn (rag/few_shot examples from the train split, in `domain`'s names;
-    `planner_opts` such as max_iterations, max_new_tokens go to graphthink.planner.Planner)."""
+                verify: bool, k: int = 2, state_aware: bool = False, examples: Sequence | None = None,
+                rerank: int = 0, **planner_opts: Any) -> PlanFn:
+    """The LLM planner as a PlanFn (rag/few_shot/compact_rag examples and the `rerank` most similar solved tasks
+    to rerank against: `examples`, else the train split, in `domain`'s names; `planner_opts` such as
+    max_iterations, max_new_tokens go to graphthink.planner.Planner)."""
     from graphthink.planner import Planner
-    from graphthink.planner.prompting import Example
+    from graphthink.planner.prompting import RETRIEVING, Example
+    from graphthink.planner.rerank import Reranker
 
-    examples = None
-    if strategy in ("rag", "few_shot"):
+    if examples is None and (rerank or strategy in (*RETRIEVING, "few_shot")):
         examples = [Example(t.instruction, t.gt_plan, planner_view(domain, t)[0]) for t in train]
     planner = Planner(domain, backend, strategy=strategy, constrained=constrained, verify=verify,
-                      examples=examples, k=k, state_aware=state_aware, **planner_opts)
+                      examples=examples, k=k, state_aware=state_aware,
+                      rerank=Reranker(examples, rerank) if rerank else None, **planner_opts)
 
     def plan_fn(task: VHTask):
         env, initial = planner_view(domain, task)
@@ -89,9 +92,10 @@ def llm_plan_fn(domain: Domain, train: Sequence[VHTask], backend, strategy: str,
 
 def run(domain: Domain, names: Sequence[str], out: str | Path, n: int | None, backend_spec: str | None = None,
         model: str | None = None, strategy: str | None = None, constrained: bool = False, verify: bool = True,
-        progress: bool = True, state_aware: bool = False) -> dict[str, list]:
-    """Evaluate each planner in `names` on the (subsampled) test split and write the report into `out`."""
-    from graphthink.models import default_strategy, planner_for
+        progress: bool = True, state_aware: bool = False, rerank: int | None = None) -> dict[str, list]:
+    """Evaluate each planner in `names` on the (subsampled) test split and write the report into `out`
+    (`rerank`: candidates from that many solved tasks, None: as many as the model's card says, 0: none)."""
+    from graphthink.models import card_count, default_strategy, planner_for, retrieval_rows
 
     train, tasks = vh_tasks(n)
     results = {}
@@ -109,9 +113,14 @@ def run(domain: Domain, names: Sequence[str], out: str | Path, n: int | None, ba
                 from graphthink.planner import make_backend
 
                 backend = make_backend(backend_spec, model)
-            fn = llm_plan_fn(domain, train, backend, strategy, constrained, verify, state_aware=state_aware)
+            # an adapter that ships its training rows retrieves from them (else from the train split)
+            shown = card_count(model, "rerank_k", 0) if rerank is None else rerank
+            fn = llm_plan_fn(domain, train, backend, strategy, constrained, verify,
+                             k=card_count(model, "examples_k", 2), state_aware=state_aware,
+                             examples=retrieval_rows(model), rerank=shown)
             label = f"llm {Path(model).name} {strategy}" + (" state-aware" if state_aware else
-                                                             " constrained" if constrained else "")
+                                                             " constrained" if constrained else "") + \
+                (f" rerank {shown}" if shown else "")
         results[label] = evaluate(domain, tasks, fn, name=label, progress=progress)
     write_virtualhome_report(Path(out), results)
     return results

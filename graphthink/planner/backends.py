@@ -553,6 +553,26 @@ class TransformersBackend:
                 passes += 1
         return out, done, passes, t_prefill
 
+    def score(self, prompt: Prompt, answers: Sequence[str]) -> list[float]:
+        """The log-probability the model gives each answer (and the end of its turn) after `prompt`; the prompt
+        runs once, each answer on a copy of its KV cache."""
+        torch = self.torch
+        ids = self.encode(prompt)
+        end = self.tok.convert_tokens_to_ids("<|im_end|>")
+        end = end if isinstance(end, int) and end >= 0 else self.tok.eos_token_id
+        out = []
+        with torch.inference_mode():
+            for answer in answers:
+                target = [*self.tok(answer, add_special_tokens=False).input_ids, end]
+                first, cache, _ = self._prefill(ids, len(target))
+                logits = first[None]
+                if len(target) > 1:
+                    rest, _ = self._forward_all(target[:-1], cache)
+                    logits = torch.cat([logits, rest.reshape(len(target) - 1, -1)])
+                logp = torch.log_softmax(logits.float(), -1)
+                out.append(float(logp[torch.arange(len(target)), torch.tensor(target)].sum()))
+        return out
+
     def generate(self, prompts, max_new_tokens=256, *, temperature=0.0, constraint=None):
         """`constraint`: None, a grammar, a PlanConstraint, or a list of those (one per prompt)."""
         per_row = list(constraint) if isinstance(constraint, list) else [constraint] * len(prompts)

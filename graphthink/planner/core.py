@@ -4,19 +4,21 @@
 loops (a block of steps written again and again) is closed after the loop's first pass. With verification on, a
 plan that fails node-, edge- or state-level verification is sent back with the verifier's feedback; at most
 `max_iterations` generations in all (3 by default, as in the paper). The first attempt is kept too (`first`), so
-one run measures the planner with and without verification.
+one run measures the planner with and without verification. With a `Reranker`, the plan is then weighed against
+the verified plans of the most similar solved tasks by the model's own likelihood (rerank.py).
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from graphthink.plan import Step, format_answer, looping_cuts, parse_completion
 from graphthink.planner.backends import Backend
 from graphthink.planner.constraint import PlanConstraint, StateAwareSteps
 from graphthink.planner.prompting import Example, PromptBuilder
+from graphthink.planner.rerank import Reranker
 from graphthink.planner.verify import Level, PlanError, Verification, verify_completion, verify_steps
 from gtdomain.decoding import plan_grammar
 from gtdomain.ir import Domain
@@ -28,6 +30,7 @@ class Attempt:
     output: str
     verification: Verification
     seconds: float
+    source: str = "model"  # "retrieved": a solved task's plan the reranker chose over the model's (rerank.py)
 
 
 @dataclass(frozen=True)
@@ -70,9 +73,12 @@ class Planner:
                  verify: bool = True, max_iterations: int = 3, max_new_tokens: int = 192, temperature: float = 0.0,
                  think: str | None = None, max_steps: int | None = None,
                  examples: Sequence[Example] | None = None, k: int = 3, retriever: str = "bm25",
-                 state_aware: bool = False):
+                 state_aware: bool = False, rerank: Reranker | None = None):
         if max_iterations < 1:
             raise ValueError("max_iterations must be at least 1")
+        if rerank is not None and not callable(getattr(backend, "score", None)):
+            name = getattr(backend, "name", type(backend).__name__)
+            raise ValueError(f"reranking needs a backend that scores answers (transformers), not {name}")
         self.domain, self.backend = domain, backend
         self.prompts = PromptBuilder(domain, strategy, examples, k, retriever=retriever)
         self.strategy, self.verify = strategy, verify
@@ -81,6 +87,7 @@ class Planner:
         self.max_iterations, self.max_new_tokens, self.temperature = max_iterations, max_new_tokens, temperature
         self.think = think or ("max:200" if strategy == "cot" else "empty")
         self.max_steps = max_steps
+        self.rerank = rerank
 
     def grammar(self, env_objects: Mapping[str, Iterable[str]]) -> str:
         return plan_grammar(self.domain, env_objects, think=self.think, max_steps=self.max_steps)
@@ -154,4 +161,23 @@ class Planner:
             v = best.verification
             results.append(PlanResult(list(v.steps), v.valid, list(v.errors), len(tries), spent[i],
                                       [a.output for a in tries], tuple(tries)))
+        if self.rerank is not None:
+            results = [self._reranked(r, bases[i], tasks[i][0], envs[i], extras[i]) for i, r in enumerate(results)]
         return results
+
+    def _reranked(self, result: PlanResult, prompt: str, instruction: str, env_objects: Mapping[str, Iterable[str]],
+                  extra_state: Sequence[tuple[str, ...]]) -> PlanResult:
+        """`result`, or the retrieved plan the model finds more likely than its own (rerank.py)."""
+        assert self.rerank is not None
+        t0 = time.perf_counter()
+        own = tuple(result.plan) if result.valid else None
+        pool = ([own] if own else []) + [c for c in self.rerank.candidates(self.domain, instruction, env_objects,
+                                                                          extra_state) if c != own]
+        best = pool[self.rerank.choose(self.backend, prompt, pool)] if pool else own
+        took = time.perf_counter() - t0
+        if best is None or best == own:
+            return replace(result, seconds=result.seconds + took)
+        ver = verify_steps(self.domain, best, env_objects, extra_state)
+        chosen = Attempt(len(prompt), format_answer(list(best)), ver, took, source="retrieved")
+        return PlanResult(list(best), ver.valid, list(ver.errors), result.iterations, result.seconds + took,
+                          result.raw, (*result.attempts, chosen))

@@ -47,6 +47,10 @@ class TrainConfig(BaseModel):
     inst_mode: Literal["two_stage", "critical_only", "gt_only", "goal", "goal_share"] | None = None
     prompt: str | None = None  # strategy; None: compact (SFT), task_graph or zero_shot (GRPO, by ablation row)
     one_shot: bool = True  # include the domain's one-shot example in the task-graph prompt
+    examples_k: int = Field(default=3, ge=1, le=8)  # examples a retrieving prompt (compact_rag) shows
+    # the trained planner reranks its plan against this many solved training tasks (planner/rerank.py; 0: not);
+    # with it or a retrieving prompt, the training rows ship with the adapter (retrieval.jsonl)
+    rerank_k: int = Field(default=0, ge=0, le=50)
     # Answer text prefilled after the chat template's assistant header (e.g. "<think>"): small models rarely
     # start the contract by themselves, so without it every sampled completion scores 0 and GRPO sees no signal.
     assistant_prefix: str = ""

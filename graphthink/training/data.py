@@ -3,6 +3,7 @@
 A planner row needs `instruction`, `env_objects` (meta-class -> type names) and `gt_plan` (step texts);
 `critical`, `task_type`, `goal` and `id` are used when present (the columns reach the reward functions by name).
 A replanner row (`"kind": "replan"`, `graphthink dataset replan`) needs `prompt` and `answer` (texts): SFT only.
+With a retrieving prompt (compact_rag) each row is shown the rows most similar to it, its own program left out.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from graphthink.plan import _step_from
-from graphthink.planner.prompting import PromptBuilder
+from graphthink.planner.prompting import RETRIEVERS, Example, PromptBuilder
 from gtdomain.ir import Domain
 
 REQUIRED = ("instruction", "env_objects", "gt_plan")
@@ -64,14 +65,47 @@ def load_rows(path: str | Path) -> list[dict[str, Any]]:
 _BUILDERS: dict[tuple[int, str, bool], tuple[Domain, PromptBuilder]] = {}
 
 
-def prompt_text(domain: Domain, row: dict[str, Any], strategy: str = "task_graph", one_shot: bool = True) -> str:
-    """The planner prompt of a row: the planner's own PromptBuilder (one code path for training and inference)."""
+def prompt_text(domain: Domain, row: dict[str, Any], strategy: str = "task_graph", one_shot: bool = True,
+                examples: list[Example] | None = None) -> str:
+    """The planner prompt of a row: the planner's own PromptBuilder (one code path for training and inference);
+    `examples` are a retrieving strategy's examples for this row (`retrieved_examples`)."""
     key = (id(domain), strategy, one_shot)
     hit = _BUILDERS.get(key)
     if hit is None or hit[0] is not domain:
         hit = (domain, PromptBuilder(domain, strategy, one_shot=one_shot))
         _BUILDERS[key] = hit
-    return hit[1].build(row["instruction"], row["env_objects"])
+    return hit[1].build(row["instruction"], row["env_objects"], examples)
+
+
+def row_example(row: dict[str, Any]) -> Example:
+    """A row as a retrieval example (instruction and GT plan; the objects are the scene's, not shown)."""
+    return Example(row["instruction"], tuple(_step_texts(row["gt_plan"])))
+
+
+def source_group(row: dict[str, Any]) -> str:
+    """The program a row was made from: a VirtualHome train-side row and its swap/reorder variants share one
+    (`vh-train-0012-7_1-annotated+swap` -> `7_1`); any other row is its own."""
+    from graphthink.datasets.virtualhome_rows import train_row_source
+
+    row_id = str(row.get("id", ""))
+    return train_row_source(row_id) or row_id or row["instruction"]
+
+
+def retrieved_examples(rows: list[dict[str, Any]], k: int, retriever: str = "bm25") -> list[list[Example]]:
+    """For each row, the `k` rows most similar to its instruction, one per program (`source_group`) and never its
+    own: at inference the planner retrieves from the training rows, which never hold the task itself."""
+    corpus = [row_example(r) for r in rows]
+    groups = [source_group(r) for r in rows]
+    index = RETRIEVERS[retriever](corpus)
+    out = []
+    for row, group in zip(rows, groups, strict=True):
+        seen, chosen = {group}, []
+        for i in index.ranked(row["instruction"]):
+            if groups[i] not in seen and len(chosen) < k:
+                seen.add(groups[i])
+                chosen.append(corpus[i])
+        out.append(chosen)
+    return out
 
 
 def _step_texts(items: list[Any]) -> list[str]:

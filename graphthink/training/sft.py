@@ -20,9 +20,10 @@ from typing import Any
 
 from graphthink.domain import load_domain, resource, row_domain
 from graphthink.plan import Step, format_answer
+from graphthink.planner.prompting import RETRIEVAL_FILE, RETRIEVING, Example, write_examples
 from graphthink.replanning.prompt import replan_messages
 from graphthink.training.config import TrainConfig
-from graphthink.training.data import is_replan_row, prompt_text
+from graphthink.training.data import is_replan_row, prompt_text, retrieved_examples, row_example
 from graphthink.training.grpo import TrainResult, _latest_checkpoint
 from graphthink.training.metrics import MetricsLog, StopAt, StopFile, plot_loss
 from graphthink.training.prefix_loss import shared_prefix_loss
@@ -64,11 +65,15 @@ def _trainer_class():
 
 
 def sft_records(domain: Domain | None, rows: list[dict[str, Any]], strategy: str, seed: int = 0,
-                max_rows: int | None = None) -> list[dict[str, Any]]:
+                max_rows: int | None = None, examples_k: int = 3) -> list[dict[str, Any]]:
     """Conversational prompt-completion records (shuffled with `seed`, the first `max_rows` kept). `domain`
     prompts every row; None prompts each row in its own domain (`row_domain`), as evaluation does, so one run can
     train one adapter on several domains. A replanner row is sent as the replanner sends its prompt
-    (`replan_messages`), so one adapter can learn to plan and to replan."""
+    (`replan_messages`), so one adapter can learn to plan and to replan. A retrieving prompt (compact_rag) shows
+    each row its `examples_k` most similar rows of other programs (`retrieved_examples`)."""
+    planner_rows = [r for r in rows if not is_replan_row(r)]
+    shown = dict(zip(map(id, planner_rows), retrieved_examples(planner_rows, examples_k), strict=True)) \
+        if strategy in RETRIEVING else {}
     rows = list(rows)
     random.Random(seed).shuffle(rows)
     if max_rows is not None:
@@ -82,20 +87,24 @@ def sft_records(domain: Domain | None, rows: list[dict[str, Any]], strategy: str
         steps = [Step.parse(s) if isinstance(s, str) else None for s in row["gt_plan"]]
         if any(s is None for s in steps):
             raise ValueError(f"row {row.get('id', '?')}: gt_plan steps must be texts like 'Action(Arg, ...)'")
-        prompt = prompt_text(domain if domain is not None else load_domain(resource(row_domain(row))), row, strategy)
+        prompt = prompt_text(domain if domain is not None else load_domain(resource(row_domain(row))), row, strategy,
+                             examples=shown.get(id(row)))
         out.append({"prompt": [{"role": "user", "content": prompt}],
                     "completion": [{"role": "assistant", "content": format_answer(steps)}]})
     return out
 
 
-def save_adapter(model, tokenizer, target: Path, card: dict[str, Any]) -> None:
-    """Write the LoRA adapter, tokenizer and training facts to `target` atomically (temp dir, then rename)."""
+def save_adapter(model, tokenizer, target: Path, card: dict[str, Any], corpus: list[Example] | None = None) -> None:
+    """Write the LoRA adapter, tokenizer and training facts to `target` atomically (temp dir, then rename); a
+    retrieving prompt's `corpus` (the training rows' instructions and plans) goes beside them as RETRIEVAL_FILE."""
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
     try:
         model.save_pretrained(tmp)
         tokenizer.save_pretrained(tmp)
         (tmp / "graphthink.json").write_text(json.dumps(card, indent=2, default=str), encoding="utf-8")
+        if corpus is not None:
+            write_examples(tmp / RETRIEVAL_FILE, corpus)
         os.chmod(tmp, 0o755)
         for f in tmp.iterdir():
             os.chmod(f, 0o644)
@@ -126,7 +135,8 @@ def train_sft(domain: Domain | None, rows: list[dict[str, Any]], config: TrainCo
     if out.exists() and any(out.iterdir()) and not resume:
         raise FileExistsError(f"{out} is not empty: pass --resume to continue, or choose another --output")
     strategy = config.prompt or "compact"
-    records = sft_records(domain, rows, strategy, config.seed, config.max_rows)  # a bad row: nothing written yet
+    # a bad row: nothing written yet
+    records = sft_records(domain, rows, strategy, config.seed, config.max_rows, config.examples_k)
     out.mkdir(parents=True, exist_ok=True)
     model_dir = resolve_model_dir(config.model)
     tokenizer = AutoTokenizer.from_pretrained(model_dir)
@@ -160,7 +170,9 @@ def train_sft(domain: Domain | None, rows: list[dict[str, Any]], config: TrainCo
     final = trainer.accelerator.unwrap_model(trainer.model)
     card = {**facts, "steps": trainer.state.global_step, "base": "smollm2-135m-instruct" if config.model is None
             else str(config.model)}
-    save_adapter(final, tokenizer, out / "adapter", card)
+    corpus = [row_example(r) for r in rows if not is_replan_row(r)] \
+        if strategy in RETRIEVING or config.rerank_k else None
+    save_adapter(final, tokenizer, out / "adapter", card, corpus)
     plot = plot_loss(metrics_path, out / "loss_curve.png", title=f"SFT on {dataset_label or 'rows'} ({strategy})") \
         if metrics_path.is_file() else None
     return TrainResult(str(out), str(out / "adapter"), str(metrics_path), plot, trainer.state.global_step)

@@ -53,6 +53,7 @@ def test_eval_ablations_report(dataset, tmp_path):
 @pytest.mark.parametrize(("argv", "needle"), [
     (("--ablation", "full,nope"), "unknown ablation 'nope'"),
     (("--replanner", "llm"), "give --ablation too"),
+    (("--rerank", "3"), "--rerank is for --env virtualhome"),
 ])
 def test_eval_ablation_bad_input(dataset, tmp_path, argv, needle):
     r = _eval("--dataset", str(dataset), *argv, "--report", str(tmp_path / "x"))
@@ -80,6 +81,7 @@ def test_eval_virtualhome_oracle(tmp_path):
     (("--ablation", "full"), "--ablation is not supported with --env virtualhome"),
     (("--planner", "search"), "unknown planner for --env virtualhome 'search'"),
     (("--domain", "domains/alfred.gt"), "no VirtualHome translation"),
+    (("--planner", "llm", "--rerank", "-1"), "--rerank -1: must be 0 (off) to 50"),
 ])
 def test_eval_virtualhome_bad_input(tmp_path, argv, needle):
     r = _eval("--env", "virtualhome", *argv, "--report", str(tmp_path / "x"))

@@ -107,23 +107,27 @@ def test_class_level_goal_allows_another_instance_of_the_same_class(vh, tasks):
     assert not run.success and run.class_success and run.unmet == ("HOLDS_RH(65, 1000)",)
 
 
-def test_planner_input_holds_no_goal_gt_program_or_gt_objects(vh, tasks):
-    """The planner sees the task's name + description and the scene: changing every GT field (goal, program,
-    GT plan, the program's objects) changes nothing it is given, and grounding does not use them either."""
+@pytest.mark.parametrize("strategy", ["compact", "compact_rag"])
+def test_planner_input_holds_no_goal_gt_program_or_gt_objects(vh, tasks, strategy):
+    """The planner sees the task's name + description and the scene (and, retrieving, solved train tasks):
+    changing every GT field (goal, program, GT plan, the program's objects) changes nothing it is given, and
+    grounding does not use them either."""
     from graphthink.eval.virtualhome import llm_plan_fn
     from graphthink.planner.backends import ScriptedBackend
 
     task = tasks["27_2"]
+    train = [t for t in split(list(tasks.values()))[0] if t.id != task.id]  # the task unseen, as a test task is
     blind = task.model_copy(update={"goal": {"goal": [], "actions": []}, "program": (), "gt_plan": (),
                                     "dropped": (), "objects": {}})
     seen = []
     for t in (task, blind):
         backend = ScriptedBackend(['<answer>{"high_level": ["PickUp(soap)"]}</answer>'])
-        steps, _ = llm_plan_fn(vh, [], backend, "compact", constrained=False, verify=False)(t)
+        steps, _ = llm_plan_fn(vh, train, backend, strategy, constrained=False, verify=False)(t)
         seen.append((backend.prompts, [s.text() for s in steps]))
     assert seen[0] == seen[1]
     prompt = json.dumps(seen[0][0])
     assert task.instruction.split(".")[0] in prompt
+    assert ("Similar solved tasks" in prompt) == (strategy == "compact_rag")
     assert "1001" not in prompt and "1003" not in prompt  # no instance id of the program or the goal
     assert not any(line in prompt for line in task.program) and "washing_machine" in prompt  # the scene's
     plan = [Step("PickUp", ("clothes_jacket",)), Step("Put", ("clothes_jacket", "washing_machine"))]
