@@ -9,8 +9,9 @@ the program rewritten onto another class with the same properties, its instructi
 again) and another order of independent subtasks (`reorder`: adjacent steps on disjoint objects swapped,
 kept if the swapped plan still reaches the goal). Test side: the 105 test tasks as they are, nothing added.
 Unannotated programs identical to a test program are left out, and so is every train-side task whose
-instruction is a test task's (VirtualHome gives a few programs one description: train 229_1 and test 764_2). Every row's GT plan is executed in the
-simulator and kept only if it reaches its goal (class level: `Goal.unmet(by_class=True)`).
+instruction is a test task's (VirtualHome gives a few programs one description: train 229_1 and test 764_2).
+Every row's GT plan is executed in the simulator and kept only if it reaches its goal (class level:
+`Goal.unmet(by_class=True)`).
 
 A row's `env_objects` is the planner's view (`scene.scene_objects`: the scene, not the GT program); `goal`
 the goal's literals in the domain's names; `floor_plan` the VirtualHome scene; `seed` 0 (one scene graph per
