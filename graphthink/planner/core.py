@@ -173,7 +173,7 @@ class Planner:
         own = tuple(result.plan) if result.valid else None
         pool = ([own] if own else []) + [c for c in self.rerank.candidates(self.domain, instruction, env_objects,
                                                                           extra_state) if c != own]
-        best = pool[self.rerank.choose(self.backend, prompt, pool)] if pool else own
+        best = pool[self.rerank.choose(self.backend, prompt, pool)] if len(pool) > 1 else pool[0] if pool else own
         took = time.perf_counter() - t0
         if best is None or best == own:
             return replace(result, seconds=result.seconds + took)

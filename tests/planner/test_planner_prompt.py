@@ -32,7 +32,7 @@ def test_baselines_have_no_graph_and_examples_where_expected(alfred_domain):
     texts = {s: PromptBuilder(alfred_domain, s).build("Put an apple on the counter.", ENV) for s in STRATEGIES}
     for s, t in texts.items():
         assert ("Task graph" in t) == (s == "task_graph")
-        assert ("Example 1" in t) == (s in ("task_graph", "few_shot", "rag"))
+        assert ("Example 1" in t) == (s in ("task_graph", "few_shot", "rag", "compact_rag"))
     assert "step by step" in texts["cot"]
 
 
