@@ -133,11 +133,21 @@ def planner_for(domain_name: str) -> str | None:
     return str(path) if path is not None and (path / "adapter_config.json").is_file() else None
 
 
+def _named_dir(model: str | None) -> Path | None:
+    """The directory a `--model` value names: the shipped planner's for None / "planner", None for the base
+    and servers."""
+    if model is None or model == "planner":
+        return PLANNER_DIR
+    if model.lower() in BASE_ALIASES or "://" in model:
+        return None
+    return Path(model).expanduser()
+
+
 def _card(model: str | None) -> dict:
     """The training facts of an adapter (its graphthink.json), {} for the base, servers and plain HF dirs."""
-    if model is not None and model != "planner" and (model.lower() in BASE_ALIASES or "://" in model):
+    path = _named_dir(model)
+    if path is None:
         return {}
-    path = PLANNER_DIR if model is None or model == "planner" else Path(model).expanduser()
     try:
         card = json.loads((path / "graphthink.json").read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError):
@@ -163,9 +173,10 @@ def retrieval_rows(model: str | None) -> list | None:
     rows), for a retrieving prompt or reranking; None where it ships none."""
     from graphthink.planner.prompting import RETRIEVAL_FILE, load_examples
 
-    if not _card(model):
+    folder = _named_dir(model)
+    if folder is None or not _card(model):
         return None
-    path = (PLANNER_DIR if model is None or model == "planner" else Path(model).expanduser()) / RETRIEVAL_FILE
+    path = folder / RETRIEVAL_FILE
     return load_examples(path) if path.is_file() else None
 
 
@@ -195,18 +206,15 @@ def _load(path: str, dtype: torch.dtype):
 
 def planner_path(model: str | None) -> Path:
     """The directory `model` loads from (the shipped adapter for None / "planner")."""
-    if model is None or model == "planner":
-        path = PLANNER_DIR
-        if not path.is_dir():
+    if model is not None and model.lower() in BASE_ALIASES:
+        return resolve_model_dir(model)
+    path = PLANNER_DIR if model is None or model == "planner" else Path(model).expanduser()
+    if not path.is_dir():
+        if path == PLANNER_DIR:
             raise ModelError(f"{path}: the trained planner is missing; rebuild it with `{REBUILD}` "
                              "or pass --model base for the untrained model")
-    elif model.lower() in BASE_ALIASES:
-        return resolve_model_dir(model)
-    else:
-        path = Path(model).expanduser()
-        if not path.is_dir():
-            raise ModelError(f"{model}: no such model directory (use a Hugging Face model dir, a LoRA adapter "
-                             "dir, 'planner' or 'base')")
+        raise ModelError(f"{model}: no such model directory (use a Hugging Face model dir, a LoRA adapter "
+                         "dir, 'planner' or 'base')")
     if is_adapter(path):
         check_adapter(path)
         return path

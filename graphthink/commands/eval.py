@@ -74,6 +74,8 @@ def run(args: argparse.Namespace) -> int:
         from graphthink.eval.report import is_report_dir
 
         check_replaceable(Path(args.report), is_report_dir, "an eval report")  # refuse before any work
+    if args.threads is not None and args.threads < 1:
+        return _fail(f"--threads {args.threads}: must be at least 1")
     if args.env == "virtualhome":
         return _run_virtualhome(args)
     if args.rerank is not None:
@@ -189,7 +191,7 @@ def _run_virtualhome(args: argparse.Namespace) -> int:
                      "domains/alfred_virtualhome.gt)")
     res = virtualhome.run(domain, names, args.report, args.n, args.backend, args.model, args.strategy,
                           args.constrained, not args.no_verify, progress=not args.quiet,
-                          state_aware=args.state_aware, rerank=args.rerank)
+                          state_aware=args.state_aware, rerank=args.rerank, threads=args.threads)
     for label, js in res.items():
         s = virtualhome_summary(js)
         print(f"{label}: success {s['success']}% (class level {s['class_success']}%)  executable "

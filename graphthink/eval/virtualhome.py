@@ -92,9 +92,11 @@ def llm_plan_fn(domain: Domain, train: Sequence[VHTask], backend, strategy: str,
 
 def run(domain: Domain, names: Sequence[str], out: str | Path, n: int | None, backend_spec: str | None = None,
         model: str | None = None, strategy: str | None = None, constrained: bool = False, verify: bool = True,
-        progress: bool = True, state_aware: bool = False, rerank: int | None = None) -> dict[str, list]:
+        progress: bool = True, state_aware: bool = False, rerank: int | None = None, threads: int = 1
+        ) -> dict[str, list]:
     """Evaluate each planner in `names` on the (subsampled) test split and write the report into `out`
-    (`rerank`: candidates from that many solved tasks, None: as many as the model's card says, 0: none)."""
+    (`rerank`: candidates from that many solved tasks, None: as many as the model's card says, 0: none;
+    `threads`: torch threads of a local model)."""
     from graphthink.models import card_count, default_strategy, planner_for, retrieval_rows
 
     train, tasks = vh_tasks(n)
@@ -112,7 +114,8 @@ def run(domain: Domain, names: Sequence[str], out: str | Path, n: int | None, ba
             if backend is None:
                 from graphthink.planner import make_backend
 
-                backend = make_backend(backend_spec, model)
+                local = backend_spec in (None, "transformers")
+                backend = make_backend(backend_spec, model, **({"threads": threads} if local else {}))
             # an adapter that ships its training rows retrieves from them (else from the train split)
             shown = card_count(model, "rerank_k", 0) if rerank is None else rerank
             fn = llm_plan_fn(domain, train, backend, strategy, constrained, verify,

@@ -554,23 +554,41 @@ class TransformersBackend:
         return out, done, passes, t_prefill
 
     def score(self, prompt: Prompt, answers: Sequence[str]) -> list[float]:
-        """The log-probability the model gives each answer (and the end of its turn) after `prompt`; the prompt
-        runs once, each answer on a copy of its KV cache."""
+        """The log-probability the model gives each answer (and the end of its turn) after `prompt`. The prompt
+        and the answers' common beginning run once; each answer's own tokens run after them, on the same KV
+        cache cut back after each."""
         torch = self.torch
+        if not answers:
+            return []
         ids = self.encode(prompt)
         end = self.tok.convert_tokens_to_ids("<|im_end|>")
         end = end if isinstance(end, int) and end >= 0 else self.tok.eos_token_id
-        out = []
+        targets = [[*self.tok(answer, add_special_tokens=False).input_ids, end] for answer in answers]
+        common = 0  # shared by all, and each keeps a token of its own
+        while common < min(map(len, targets)) - 1 and len({t[common] for t in targets}) == 1:
+            common += 1
+
+        def logp(logits, tokens: list[int]) -> float:
+            rows = torch.log_softmax(logits.float(), -1)
+            return float(rows[torch.arange(len(tokens)), torch.tensor(tokens)].sum())
+
         with torch.inference_mode():
-            for answer in answers:
-                target = [*self.tok(answer, add_special_tokens=False).input_ids, end]
-                first, cache, _ = self._prefill(ids, len(target))
-                logits = first[None]
-                if len(target) > 1:
-                    rest, _ = self._forward_all(target[:-1], cache)
-                    logits = torch.cat([logits, rest.reshape(len(target) - 1, -1)])
-                logp = torch.log_softmax(logits.float(), -1)
-                out.append(float(logp[torch.arange(len(target)), torch.tensor(target)].sum()))
+            first, cache, _ = self._prefill(ids, common + max(map(len, targets)))
+            shared, logits = 0.0, first
+            if common:
+                rows, cache = self._forward_all(targets[0][:common], cache)
+                rows = rows.reshape(common, -1)
+                shared = logp(torch.cat([first[None], rows[:-1]]), targets[0][:common])
+                logits = rows[-1]
+            out = []
+            for target in targets:
+                own = target[common:]
+                rows = logits[None]
+                if len(own) > 1:
+                    more, cache = self._forward_all(own[:-1], cache)
+                    rows = torch.cat([rows, more.reshape(len(own) - 1, -1)])
+                    cache.crop(len(ids) + common if self.engine is not None else 1 - len(own))
+                out.append(shared + logp(rows, own))
         return out
 
     def generate(self, prompts, max_new_tokens=256, *, temperature=0.0, constraint=None):

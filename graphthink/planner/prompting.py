@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import json
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Hashable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -126,6 +126,16 @@ class EmbeddingRetriever:
 
     def top(self, query: str, k: int) -> list[Example]:
         return [self.examples[i] for i in self.ranked(query)[:k]]
+
+
+def distinct(ranked: Iterable[int], key: Callable[[int], Hashable], skip: Iterable[Hashable] = ()) -> Iterator[int]:
+    """The indices of `ranked` in order, the first of each `key` only and none whose key is in `skip`."""
+    seen = set(skip)
+    for i in ranked:
+        k = key(i)
+        if k not in seen:
+            seen.add(k)
+            yield i
 
 
 RETRIEVERS = {"bm25": BM25Retriever, "embedding": EmbeddingRetriever}

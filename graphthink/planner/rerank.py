@@ -11,9 +11,10 @@ when it reads that plan as more likely than its own; where the retrieved plans d
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
+from itertools import islice
 
 from graphthink.plan import Step, format_answer
-from graphthink.planner.prompting import RETRIEVERS, Example
+from graphthink.planner.prompting import RETRIEVERS, Example, distinct
 from graphthink.planner.verify import verify_steps
 from gtdomain.ir import Domain
 
@@ -36,18 +37,11 @@ class Reranker:
                    extra_state: Iterable[tuple[str, ...]] = ()) -> list[tuple[Step, ...]]:
         """The plans of the `k` most similar distinct solved tasks that verify in this scene, most similar first."""
         extra = tuple(extra_state)
-        seen: set[tuple[str, ...]] = set()
         out = []
-        for i in self.index.ranked(instruction):
-            plan = self.examples[i].steps
-            if plan in seen:
-                continue
-            seen.add(plan)
-            steps = tuple(Step.parse(s) for s in plan)
+        for i in islice(distinct(self.index.ranked(instruction), lambda i: self.examples[i].steps), self.k):
+            steps = tuple(Step.parse(s) for s in self.examples[i].steps)
             if all(steps) and verify_steps(domain, steps, env_objects, extra).valid:  # type: ignore[arg-type]
                 out.append(steps)
-            if len(seen) >= self.k:
-                break
         return out  # type: ignore[return-value]
 
     @staticmethod

@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import json
 import random
+from itertools import islice
 from pathlib import Path
 from typing import Any
 
 from graphthink.plan import _step_from
-from graphthink.planner.prompting import RETRIEVERS, Example, PromptBuilder
+from graphthink.planner.prompting import RETRIEVERS, Example, PromptBuilder, distinct
 from gtdomain.ir import Domain
 
 REQUIRED = ("instruction", "env_objects", "gt_plan")
@@ -97,15 +98,8 @@ def retrieved_examples(rows: list[dict[str, Any]], k: int, retriever: str = "bm2
     corpus = [row_example(r) for r in rows]
     groups = [source_group(r) for r in rows]
     index = RETRIEVERS[retriever](corpus)
-    out = []
-    for row, group in zip(rows, groups, strict=True):
-        seen, chosen = {group}, []
-        for i in index.ranked(row["instruction"]):
-            if groups[i] not in seen and len(chosen) < k:
-                seen.add(groups[i])
-                chosen.append(corpus[i])
-        out.append(chosen)
-    return out
+    return [[corpus[i] for i in islice(distinct(index.ranked(row["instruction"]), groups.__getitem__, (group,)), k)]
+            for row, group in zip(rows, groups, strict=True)]
 
 
 def _step_texts(items: list[Any]) -> list[str]:

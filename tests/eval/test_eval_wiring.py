@@ -82,6 +82,7 @@ def test_eval_virtualhome_oracle(tmp_path):
     (("--planner", "search"), "unknown planner for --env virtualhome 'search'"),
     (("--domain", "domains/alfred.gt"), "no VirtualHome translation"),
     (("--planner", "llm", "--rerank", "-1"), "--rerank -1: must be 0 (off) to 50"),
+    (("--planner", "llm", "--threads", "0"), "--threads 0: must be at least 1"),
 ])
 def test_eval_virtualhome_bad_input(tmp_path, argv, needle):
     r = _eval("--env", "virtualhome", *argv, "--report", str(tmp_path / "x"))

@@ -87,7 +87,7 @@ def test_reranking_needs_a_scoring_backend(vh):
 @pytest.mark.skipif(not (VH_PLANNER / "adapter_config.json").is_file(), reason="no VirtualHome planner in models/")
 def test_the_trained_model_scores_its_own_plan_above_a_wrong_one(vh):
     """The real scorer: the VirtualHome planner finds its greedy plan more likely than the same steps reversed,
-    and the log-probabilities are those of a distribution (negative, finite)."""
+    and the log-probabilities are those of a distribution (negative, finite) and of one full forward each."""
     from graphthink.planner import Planner, TransformersBackend
     from graphthink.planner.prompting import PromptBuilder
 
@@ -98,3 +98,17 @@ def test_the_trained_model_scores_its_own_plan_above_a_wrong_one(vh):
     prompt = PromptBuilder(vh, "compact").build(instruction, ENV)
     mine, reversed_ = backend.score(prompt, [format_answer(own), format_answer(own[::-1])])
     assert -1e4 < reversed_ < mine < 0
+    # the answers' shared beginning runs once and each answer's tail on the cache cut back after it: the same
+    # numbers as one full forward of prompt + answer each (the first answer twice: the cut leaves no trace)
+    torch = backend.torch
+    answers = [format_answer(own), format_answer(own[::-1]), format_answer(own[:1]), format_answer(own)]
+    ids = backend.encode(prompt)
+    end = backend.tok.convert_tokens_to_ids("<|im_end|>")
+    full = []
+    with torch.inference_mode():
+        for answer in answers:
+            target = [*backend.tok(answer, add_special_tokens=False).input_ids, end]
+            rows = torch.log_softmax(backend.model(torch.tensor([ids + target])).logits[0, len(ids) - 1:-1].float(), -1)
+            full.append(float(rows[torch.arange(len(target)), torch.tensor(target)].sum()))
+    assert backend.score(prompt, answers) == pytest.approx(full, abs=0.05)
+    assert backend.score(prompt, []) == []

@@ -55,6 +55,22 @@ def test_a_repeated_observing_step_keeps_its_instance_and_a_repeated_switch_take
     assert len({line for line in j.script if line.startswith("[WALK] <light>")}) == 2
 
 
+def test_a_switch_takes_an_instance_it_changes_and_plugs_in_an_unplugged_one(vh, tasks):
+    light = tasks["616_1"]  # the home office's light is on; the bathroom's (64) is the one that is off
+    j = judge(vh, light, [Step.parse("Walk(home_office)"), Step.parse("SwitchOn(light)")])
+    assert "[SWITCHON] <light> (64)" in j.script and j.success, (j.script, j.unmet)
+    tv = tasks["134_1"]  # television 410 is unplugged: it is plugged in first
+    j = judge(vh, tv, [Step.parse("Walk(home_office)"), Step.parse("SwitchOn(television)")])
+    plug, switch = j.script.index("[PLUGIN] <television> (410)"), j.script.index("[SWITCHON] <television> (410)")
+    assert plug < switch and j.additional_steps == 0
+    no_plug = tasks["729_2"]  # computer 417 is PLUGGED_OUT but has no plug: nothing to plug in, nothing fails
+    j = judge(vh, no_plug, [Step.parse("Walk(computer)"), Step.parse("SwitchOn(computer)")])
+    assert j.executable and not any(line.startswith("[PLUGIN]") for line in j.script)
+    work = tasks["440_1"]  # seated in the office: the office's computer (on), not the bedroom's (off)
+    j = judge(vh, work, [Step.parse(s) for s in ("Walk(home_office)", "Sit(chair)", "SwitchOn(computer)")])
+    assert j.executable and "[SIT] <chair> (356)" in j.script, (j.error, j.message)
+
+
 def test_every_test_task_gt_plan_abstracts_and_executes(vh):
     _, test = split(load_tasks())
     assert len(test) == 105

@@ -4,12 +4,17 @@ Plan steps name object types. For domains/virtualhome.gt they are VirtualHome cl
 (`washing_machine`, `band_aids` for `band-aids`); for the cross-domain layer (alfred_virtualhome.gt) ALFRED
 types (`CounterTop`) are first mapped through domains/data/virtualhome_names.json (`kitchen_counter`). An
 instance is chosen per class when the step is executed, from what the scene and the plan show (never the GT
-program's ids): one in the agent's hands (one not in its hands when the step grabs it); for a grab, the
-instance the plan last put down (`PickUp(cup); Put(cup, sink); PickUp(cup)` takes the same cup again) unless
-the plan's next placement of that class puts it where that instance already lies (`Put(plate, dishwasher)`
-twice: two plates); then one the same subtask has not taken yet (`SwitchOn(light)` twice: two lights) -- unless
-the subtask only observes or works its object (`OBSERVING`: `Type(keyboard)` twice types on the same keyboard
-again); then one in the agent's room; then the lowest id.
+program's ids), in this order of preference:
+1. one in the agent's hands (one not in its hands when the step grabs it);
+2. for a grab, the instance the plan last put down (`PickUp(cup); Put(cup, sink); PickUp(cup)` takes the same
+   cup again) unless the plan's next placement of that class puts it where that instance already lies
+   (`Put(plate, dishwasher)` twice: two plates);
+3. for a seated agent, one within its reach, then one in its room;
+4. one the step would change (`SwitchOn(light)`: a light that is off; `Open(fridge)`: a closed one), from the
+   subtask's effects on its first argument and the instances' states as they are now;
+5. one the same subtask has not taken yet (`SwitchOn(light)` twice: two lights) -- unless the subtask only
+   observes or works its object (`OBSERVING`: `Type(keyboard)` twice types on the same keyboard again);
+6. one in the agent's room; then the lowest id.
 """
 
 from __future__ import annotations
@@ -21,9 +26,10 @@ from functools import lru_cache
 
 from graphthink.domain import resource
 from graphthink.envs.virtualhome.resources import identifier
+from graphthink.envs.virtualhome.states import STATE_OF
 from graphthink.plan import Step
 from graphthink.semantics import BindStatus, bind
-from gtdomain.ir import Domain
+from gtdomain.ir import Domain, Subtask
 
 TARGET = "virtualhome"
 NAMES_JSON = resource("domains/data/virtualhome_names.json")
@@ -79,14 +85,21 @@ class Grounder:
         self._room_of = {e["from_id"]: e["to_id"] for e in graph["edges"]
                          if e["relation_type"] == "INSIDE" and e["to_id"] in self._rooms}
         self._char_room = self._room_of.get(char)
+        self._states = {n["id"]: frozenset(n["states"]) for n in nodes}
+        self._at_hand: frozenset[int] | None = None  # what a seated agent can reach (None: it stands)
         self.plan = tuple(plan)  # the whole plan being grounded (what a repeated grab means depends on it)
         self.used: dict[str, set[int]] = {}  # subtask -> instances it already took as its first argument
         self.last: dict[str, int] = {}  # subtask -> the instance it took last as its first argument
         self.released: dict[str, tuple[int, str]] = {}  # plan name -> (instance last put down, where)
 
     def moved(self, graph: Mapping) -> None:
-        """Follow the agent into the room it is in now (instances there are preferred)."""
+        """Follow the agent into the room it is in now (instances there are preferred) and the instances' states
+        as they are now."""
         char = next(n["id"] for n in graph["nodes"] if n["class_name"] == "character")
+        self._states = {n["id"]: frozenset(n["states"]) for n in graph["nodes"]}
+        seated = bool({"SITTING", "LYING"} & self._states.get(char, frozenset()))
+        self._at_hand = frozenset(e["to_id"] for e in graph["edges"] if e["from_id"] == char
+                                  and e["relation_type"] == "CLOSE") if seated else None
         self._char_room = next((e["to_id"] for e in graph["edges"] if e["from_id"] == char
                                 and e["relation_type"] == "INSIDE" and e["to_id"] in self._rooms), self._char_room)
 
@@ -97,9 +110,11 @@ class Grounder:
         return (identifier(name), *(identifier(c) for c in name_map().get(name, ())))
 
     def resolve(self, name: str, held: frozenset[int] = frozenset(), grab: bool = False,
-                used: frozenset[int] = frozenset(), again: int | None = None) -> Obj:
-        """An instance of `name`: held ones first (not-held ones when it is to be grabbed), then `again`, then
-        ones not in `used`, then one in the agent's room, then the lowest id."""
+                used: frozenset[int] = frozenset(), again: int | None = None,
+                sets: frozenset[str] = frozenset()) -> Obj:
+        """An instance of `name` by the module doc's order; `again` is rule 2's instance (or the one an observing
+        step took last), `sets` the states the step gives it (rule 4), `used` rule 5's instances."""
+        seated = self._at_hand is not None
         for ident in self.candidates(name):
             nodes = self._by_ident.get(ident)
             if not nodes:
@@ -107,8 +122,11 @@ class Grounder:
 
             def rank(n: dict) -> tuple:
                 in_hand = n["id"] in held
-                return (in_hand if grab else not in_hand, n["id"] != again, n["id"] in used,
-                        self._room_of.get(n["id"]) != self._char_room, n["id"])
+                elsewhere = self._room_of.get(n["id"]) != self._char_room
+                unchanged = bool(sets) and sets <= self._states.get(n["id"], frozenset())
+                return (in_hand if grab else not in_hand, n["id"] != again,
+                        seated and n["id"] not in self._at_hand, seated and elsewhere,
+                        unchanged, n["id"] in used, elsewhere, n["id"])
 
             pick = min(nodes, key=rank)
             return Obj(pick["class_name"], pick["id"])
@@ -152,6 +170,16 @@ def placement(domain: Domain, step: Step) -> tuple[str, str] | None:
     return (put.args[0].ground(values), put.args[1].ground(values)) if put else None
 
 
+def _state_effects(subtask: Subtask) -> frozenset[str]:
+    """The VirtualHome states a subtask's effects give its first argument (`SwitchOn(x)`: ON)."""
+    if not subtask.params:
+        return frozenset()
+    first = subtask.params[0].name
+    return frozenset(STATE_OF[(lit.predicate, lit.positive)] for lit in subtask.post
+                     if len(lit.args) == 1 and lit.args[0].kind == "param" and lit.args[0].value == first
+                     and not lit.args[0].suffix and (lit.predicate, lit.positive) in STATE_OF)
+
+
 def expand(domain: Domain, step: Step, index: int, grounder: Grounder,
            held: frozenset[int] = frozenset()) -> list[Line]:
     """The script lines of one plan step (its `translate virtualhome` expansion), grounded in the current state."""
@@ -165,6 +193,7 @@ def expand(domain: Domain, step: Step, index: int, grounder: Grounder,
     binding, tr, values = hit
     grabbed = {s.args[0].ground(values) for s in tr.steps if s.action == "GRAB" and s.args}
     first = binding.values[binding.subtask.params[0].name] if binding.subtask.params else None
+    sets = _state_effects(binding.subtask)
     used = grounder.used.setdefault(step.action, set())
     observing = all(s.action in OBSERVING for s in tr.steps)
     cache: dict[str, Obj] = {}
@@ -180,9 +209,10 @@ def expand(domain: Domain, step: Step, index: int, grounder: Grounder,
                 again = grounder.regrab(domain, name, index) if name in grabbed else None
                 if observing and name == first:
                     again = grounder.last.get(step.action)
+                mine = name == first
                 cache[name] = grounder.resolve(name, held, grab=name in grabbed, again=again,
-                                               used=frozenset(used) if name == first and not observing
-                                               else frozenset())
+                                               used=frozenset(used) if mine and not observing else frozenset(),
+                                               sets=sets if mine else frozenset())
             objs.append(cache[name])
         lines.append(Line(s.action, tuple(objs), index))
         if s.action in PLACING and len(s.args) == 2:

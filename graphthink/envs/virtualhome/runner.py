@@ -4,6 +4,10 @@ Errors follow the Embodied Agent Interface taxonomy: grammar errors (parsing, ha
 before execution; runtime errors from the simulator (wrong_order, missing_step, affordance, additional_step).
 As in EAI, an additional step (the action's effect already holds: grabbing what is held, opening what is open)
 is counted but does not stop execution; any other runtime error does.
+
+Between a step's translation and the simulator stand what only the grounded instance decides: a walk is skipped
+when the agent is already there (a FIND while it sits or lies), and an unplugged appliance is plugged in before
+it is switched on.
 """
 
 from __future__ import annotations
@@ -58,6 +62,17 @@ def _navigate(env: VirtualHomeEnv, line: Line) -> Line | None:
     return line
 
 
+def _plug_first(env: VirtualHomeEnv, line: Line) -> Line | None:
+    """A [PLUGIN] before switching on an unplugged appliance: which instance a step takes, and so whether it is
+    plugged in, is known only here (the plan's class-level scene says "plugged" when any instance is)."""
+    if line.action != "SWITCHON" or len(line.objects) != 1:
+        return None
+    target = line.objects[0].id
+    node = next((n for n in env.graph()["nodes"] if n["id"] == target), None)
+    unplugged = node is not None and "PLUGGED_OUT" in node["states"] and "HAS_PLUG" in node.get("properties", ())
+    return Line("PLUGIN", line.objects, line.step) if unplugged else None
+
+
 def run_plan(domain: Domain, steps: Sequence[Step], graph: Mapping, goal: Goal) -> PlanRun:
     """Ground each step in the current state (from the scene and the plan alone), execute its lines, and check
     `goal` on the final graph."""
@@ -78,14 +93,17 @@ def run_plan(domain: Domain, steps: Sequence[Step], graph: Mapping, goal: Goal) 
             todo = _navigate(env, line)
             if todo is None:
                 continue
-            res = env.step(todo.text())
-            if res.ok:
-                continue
-            if res.category == "additional_step":
-                additional += 1
-                continue
-            failure = (res.category, res.message, i)
-            break
+            for part in filter(None, (_plug_first(env, todo), todo)):
+                res = env.step(part.text())
+                if res.ok:
+                    continue
+                if res.category == "additional_step":
+                    additional += 1
+                    continue
+                failure = (res.category, res.message, i)
+                break
+            if failure is not None:
+                break
         if failure is not None:
             break
     unmet = tuple(goal.unmet(env.graph(), env.executed()))

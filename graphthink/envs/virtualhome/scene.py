@@ -22,13 +22,11 @@ from dataclasses import dataclass
 from graphthink.envs.virtualhome.goals import Goal
 from graphthink.envs.virtualhome.grounding import name_map
 from graphthink.envs.virtualhome.resources import identifier
+from graphthink.envs.virtualhome.states import STATE_PREDICATES
 from graphthink.simulate import GoalAtom
 from gtdomain.ir import Domain
 
 Atom = tuple[str, ...]
-STATE_PREDICATES = {"ON": ("is_on", True), "OFF": ("is_on", False), "OPEN": ("opened", True),
-                    "CLOSED": ("opened", False), "PLUGGED_IN": ("plugged", True), "PLUGGED_OUT": ("plugged", False),
-                    "CLEAN": ("clean", True)}
 CHAR_STATES = {"SITTING": "sitting", "LYING": "lying"}
 CHAR_EDGES = {"HOLDS_RH": "holding", "HOLDS_LH": "holding", "FACING": "facing", "CLOSE": "at", "ON": "seated",
               "INSIDE": "at"}
