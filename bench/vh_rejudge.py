@@ -43,7 +43,7 @@ def main(argv: list[str] | None = None) -> int:
         out = []
         for old in variant["judgements"]:
             steps = [s for s in map(Step.parse, old["plan"]) if s is not None]
-            err = old["message"] if old["error"] == "parsing" else ""
+            err = f"{old['error']}: {old['message']}" if not steps and old["error"] else ""  # why there was no plan
             new = judge(domain, tasks[old["id"]], steps, old["seconds"], error=err)
             if new.success != old["success"]:
                 changed.append(f"{name}: {old['id']} {old['success']} -> {new.success}")
