@@ -49,8 +49,14 @@ def main() -> None:
     domain = load_domain("domains/virtualhome.gt")
     model = planner_for(domain.name)
     rows = retrieval_rows(model)
-    res = json.loads((Path(args.report) / "results.json").read_text(encoding="utf-8"))
-    own = {j["id"]: j["plan"] for j in next(iter(res.values()))["judgements"]}
+    path = Path(args.report) / "results.json"
+    try:
+        res = json.loads(path.read_text(encoding="utf-8"))
+        own = {j["id"]: j["plan"] for j in next(iter(res.values()))["judgements"]}
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, StopIteration) as err:
+        raise SystemExit(f"rerank_score: error: {path}: not a `graphthink eval --env virtualhome` report "
+                         f"({err.__class__.__name__}); make one with `graphthink eval --env virtualhome "
+                         "--planner llm --state-aware --report DIR`") from None
     backend = make_backend(None, model)
     prompts = PromptBuilder(domain, "compact")
     rerank = Reranker(rows, card_count(model, "rerank_k", 5))
