@@ -149,10 +149,10 @@ def _ablations(args: argparse.Namespace, domain, rows, runs, ablations: list[str
 
     gen = None
     if args.replanner == "llm":
-        from graphthink.planner import make_backend
+        from graphthink.planner import is_local, make_backend
         from graphthink.replanning.backends import ReplanGenerator
 
-        local = args.backend in (None, "transformers")
+        local = is_local(args.backend)
         extra = {k: v for k, v in (("dtype", args.dtype), ("threads", args.threads)) if local and v is not None}
         backend = backends[0] if backends else make_backend(args.backend, model=args.model, **extra)
         gen = ReplanGenerator(backend, constrained=args.constrained)

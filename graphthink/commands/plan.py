@@ -46,7 +46,7 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     from graphthink.domain import load_domain
     from graphthink.instructions import MAX_INSTRUCTION_CHARS, check_plan
-    from graphthink.planner import Planner, Reranker, load_examples, load_objects, make_backend
+    from graphthink.planner import Planner, Reranker, is_local, load_examples, load_objects, make_backend
 
     if args.max_iterations < 1:
         print("graphthink plan: error: --max-iterations must be at least 1", file=sys.stderr)
@@ -66,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     env = load_objects(domain, args.objects)
     from graphthink.models import card_count, default_strategy, planner_for, retrieval_rows
 
-    local = args.backend in (None, "transformers")
+    local = is_local(args.backend)
     model = args.model or (planner_for(domain.name) if local else None)
     examples = load_examples(args.examples) if args.examples else retrieval_rows(model)
     backend = make_backend(args.backend, model, **({"threads": args.threads} if local else {}))

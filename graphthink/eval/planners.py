@@ -91,9 +91,9 @@ def make_planner(name: str, domain: Domain, **opts: Any) -> Any:
     if name == "llm":
         from graphthink.models import card_count, default_strategy, retrieval_rows
         from graphthink.planner import Planner as LLMPlanner
-        from graphthink.planner import make_backend
+        from graphthink.planner import is_local, make_backend
 
-        local = opts.get("backend") in (None, "transformers")
+        local = is_local(opts.get("backend"))
         extra = {k: opts[k] for k in ("dtype", "threads") if local and opts.get(k) is not None}
         backend = make_backend(opts.get("backend"), opts.get("model"), **extra)
         strategy = opts.get("strategy") or default_strategy(opts.get("model"))

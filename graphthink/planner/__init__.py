@@ -6,6 +6,7 @@ from graphthink.planner.backends import (
     OpenAIBackend,
     ScriptedBackend,
     TransformersBackend,
+    is_local,
     make_backend,
 )
 from graphthink.planner.core import Attempt, Planner, PlanResult
@@ -16,5 +17,5 @@ from graphthink.planner.verify import PlanError, Verification, verify_completion
 
 __all__ = ["Attempt", "Backend", "BackendError", "Example", "ObjectsError", "OpenAIBackend", "PlanError",
            "PlanResult", "Planner", "PromptBuilder", "Reranker", "ScriptedBackend", "TransformersBackend",
-           "Verification", "load_examples", "load_objects", "make_backend", "split_objects", "verify_completion",
-           "verify_steps"]
+           "Verification", "is_local", "load_examples", "load_objects", "make_backend", "split_objects",
+           "verify_completion", "verify_steps"]

@@ -601,9 +601,14 @@ class TransformersBackend:
         return [self._generate_one(p, max_new_tokens, temperature, c) for p, c in zip(prompts, per_row, strict=True)]
 
 
+def is_local(spec: str | None) -> bool:
+    """Whether backend `spec` runs the model in this process (transformers), where `threads` and `dtype` apply."""
+    return spec in (None, "transformers")
+
+
 def make_backend(spec: str | None = None, model: str | None = None, **kwargs) -> Backend:
     """`transformers` (default; `model` a local HF dir or None for the bundled model) or an http(s) base URL."""
-    if spec is None or spec == "transformers":
+    if is_local(spec):
         return TransformersBackend(model, **kwargs)
     if spec.startswith(("http://", "https://")):
         return OpenAIBackend(spec, model=model or "default", **kwargs)
