@@ -48,8 +48,7 @@ def build(report: Path, k: int, n: int | None) -> list[Pool]:
     for task in vh_tasks()[1][:n]:
         env, initial = planner_view(domain, task)
         mine = tuple(s for s in map(Step.parse, own.get(task.id, ())) if s) or None
-        pool = ([mine] if mine else []) + [c for c in rerank.candidates(domain, task.instruction, env, initial)
-                                           if c != mine]
+        pool = rerank.pool(mine, domain, task.instruction, env, initial)
         answers = [format_answer(list(c)) for c in pool]
         pools.append({
             "id": task.id, "own": mine is not None, "pool": [[s.text() for s in c] for c in pool],

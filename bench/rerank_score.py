@@ -64,8 +64,7 @@ def main() -> None:
     for task in vh_tasks()[1][:args.n]:
         env, initial = planner_view(domain, task)
         mine = tuple(Step.parse(s) for s in own.get(task.id, ()))
-        pool = ([mine] if mine else []) + [c for c in rerank.candidates(domain, task.instruction, env, initial)
-                                           if c != mine]
+        pool = rerank.pool(mine or None, domain, task.instruction, env, initial)
         pools.append((prompts.build(task.instruction, env), [format_answer(list(c)) for c in pool]))
     backend.score(*pools[0])  # warm-up
     reference(backend, *pools[0])

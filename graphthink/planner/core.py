@@ -171,8 +171,7 @@ class Planner:
         assert self.rerank is not None
         t0 = time.perf_counter()
         own = tuple(result.plan) if result.valid else None
-        pool = ([own] if own else []) + [c for c in self.rerank.candidates(self.domain, instruction, env_objects,
-                                                                          extra_state) if c != own]
+        pool = self.rerank.pool(own, self.domain, instruction, env_objects, extra_state)
         best = pool[self.rerank.choose(self.backend, prompt, pool)] if len(pool) > 1 else pool[0] if pool else own
         took = time.perf_counter() - t0
         if best is None or best == own:

@@ -44,6 +44,13 @@ class Reranker:
                 out.append(steps)
         return out  # type: ignore[return-value]
 
+    def pool(self, own: tuple[Step, ...] | None, domain: Domain, instruction: str,
+             env_objects: Mapping[str, Iterable[str]], extra_state: Iterable[tuple[str, ...]] = ()
+             ) -> list[tuple[Step, ...]]:
+        """What the planner chooses from: the model's own plan (if it has one) first, then the candidates."""
+        return ([own] if own else []) + [c for c in self.candidates(domain, instruction, env_objects, extra_state)
+                                         if c != own]
+
     @staticmethod
     def choose(backend, prompt: str, pool: Sequence[tuple[Step, ...]]) -> int:
         """The index of the candidate `backend` finds most likely after `prompt` (the first of equals)."""
