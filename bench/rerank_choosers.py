@@ -100,6 +100,18 @@ def successes(pools: list[Pool], choose: Callable[[Pool, int], float]) -> int:
     return won
 
 
+def pools_problem(pools: object) -> str:
+    """Why `pools` is not a pools file ("" when it is one)."""
+    if not isinstance(pools, list) or not pools:
+        return "expected a non-empty list of pools"
+    for t in pools:
+        if not isinstance(t, dict) or any(k not in t for k in ("id", "own", "pool", "wins", "score", "null", "ntok")):
+            return "a pool lacks one of id, own, pool, wins, score, null, ntok"
+        if not len(t["pool"]) == len(t["wins"]) == len(t["score"]) == len(t["null"]) == len(t["ntok"]):
+            return f"pool {t['id']!r}: its candidates, judgements and scores differ in number"
+    return ""
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--pools", required=True, help="the pools file: read if --report is not given, else written")
@@ -109,6 +121,11 @@ def main() -> None:
     args = ap.parse_args()
     path = Path(args.pools)
     if args.report:
+        if path.exists():
+            raise SystemExit(f"rerank_choosers: error: {path} exists; name a new --pools file to build")
+        if not (args.report / "results.json").is_file():
+            raise SystemExit(f"rerank_choosers: error: {args.report / 'results.json'} not found; make it with "
+                             "`graphthink eval --env virtualhome --planner llm --state-aware --rerank 0 --report DIR`")
         pools = build(args.report, args.k, args.n)
         tmp = path.with_name(path.name + ".tmp")
         tmp.write_text(json.dumps(pools, indent=1), encoding="utf-8")
@@ -116,9 +133,12 @@ def main() -> None:
     else:
         try:
             pools = json.loads(path.read_text(encoding="utf-8"))
+            problem = pools_problem(pools)
         except (OSError, ValueError) as err:
-            raise SystemExit(f"rerank_choosers: error: {path}: {err.__class__.__name__}; build it with "
-                             "--report DIR (a `graphthink eval --env virtualhome --rerank 0` report)") from None
+            problem = err.__class__.__name__
+        if problem:
+            raise SystemExit(f"rerank_choosers: error: {path}: {problem}; build it with --report DIR (a "
+                             "`graphthink eval --env virtualhome --rerank 0` report)")
     n = len(pools)
     print(f"{n} tasks; a winning candidate in the pool: {sum(any(t['wins']) for t in pools)}; "
           f"the model's own plan: {sum(t['wins'][0] for t in pools if t['own'])}")
