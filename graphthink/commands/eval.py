@@ -149,12 +149,11 @@ def _ablations(args: argparse.Namespace, domain, rows, runs, ablations: list[str
 
     gen = None
     if args.replanner == "llm":
-        from graphthink.planner import is_local, make_backend
+        from graphthink.planner import make_backend
         from graphthink.replanning.backends import ReplanGenerator
 
-        local = is_local(args.backend)
-        extra = {k: v for k, v in (("dtype", args.dtype), ("threads", args.threads)) if local and v is not None}
-        backend = backends[0] if backends else make_backend(args.backend, model=args.model, **extra)
+        backend = backends[0] if backends else make_backend(args.backend, args.model, threads=args.threads,
+                                                            dtype=args.dtype)
         gen = ReplanGenerator(backend, constrained=args.constrained)
     loops = {label: {name: run_ablation(domain, rows, items, name, gen, progress=not args.quiet, label=label,
                                         batch_size=args.batch_size or 1)

@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     local = is_local(args.backend)
     model = args.model or (planner_for(domain.name) if local else None)
     examples = load_examples(args.examples) if args.examples else retrieval_rows(model)
-    backend = make_backend(args.backend, model, **({"threads": args.threads} if local else {}))
+    backend = make_backend(args.backend, model, threads=args.threads)
     strategy = args.strategy or default_strategy(model)
     # a planner that ships its solved training tasks reranks against them (its card's rerank_k; rerank.py)
     shown, solved = card_count(model, "rerank_k", 0) if local else 0, retrieval_rows(model)

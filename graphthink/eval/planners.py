@@ -91,11 +91,10 @@ def make_planner(name: str, domain: Domain, **opts: Any) -> Any:
     if name == "llm":
         from graphthink.models import card_count, default_strategy, retrieval_rows
         from graphthink.planner import Planner as LLMPlanner
-        from graphthink.planner import is_local, make_backend
+        from graphthink.planner import make_backend
 
-        local = is_local(opts.get("backend"))
-        extra = {k: opts[k] for k in ("dtype", "threads") if local and opts.get(k) is not None}
-        backend = make_backend(opts.get("backend"), opts.get("model"), **extra)
+        backend = make_backend(opts.get("backend"), opts.get("model"), threads=opts.get("threads"),
+                               dtype=opts.get("dtype"))
         strategy = opts.get("strategy") or default_strategy(opts.get("model"))
         state_aware = bool(opts.get("state_aware", False))
         examples, k = retrieval_rows(opts.get("model")), card_count(opts.get("model"), "examples_k", 3)

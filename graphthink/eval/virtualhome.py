@@ -112,10 +112,9 @@ def run(domain: Domain, names: Sequence[str], out: str | Path, n: int | None, ba
             fn, label = oracle_plan_fn(domain), "oracle"  # the GT-abstraction ceiling
         else:
             if backend is None:
-                from graphthink.planner import is_local, make_backend
+                from graphthink.planner import make_backend
 
-                local = is_local(backend_spec)
-                backend = make_backend(backend_spec, model, **({"threads": threads} if local else {}))
+                backend = make_backend(backend_spec, model, threads=threads)
             # an adapter that ships its training rows retrieves from them (else from the train split)
             shown = card_count(model, "rerank_k", 0) if rerank is None else rerank
             fn = llm_plan_fn(domain, train, backend, strategy, constrained, verify,

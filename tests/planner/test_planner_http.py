@@ -14,7 +14,7 @@ from typing import ClassVar
 
 import pytest
 
-from graphthink.planner import BackendError, OpenAIBackend, Planner
+from graphthink.planner import BackendError, OpenAIBackend, Planner, is_local, make_backend
 
 ENV = {"obj": ["Apple", "Knife"], "rec": ["CounterTop", "Microwave"], "mov": ["Bowl"], "spec": ["Microwave"]}
 
@@ -23,6 +23,14 @@ def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+def test_make_backend_gives_threads_and_dtype_to_the_local_model_only():
+    server = make_backend("http://127.0.0.1:1/v1", "m", threads=2, dtype="float32")
+    assert isinstance(server, OpenAIBackend) and server.model == "m" and not is_local("http://127.0.0.1:1/v1")
+    assert is_local(None) and is_local("transformers")
+    with pytest.raises(ValueError, match="unknown backend 'ollama'"):
+        make_backend("ollama", threads=2)
 
 
 def test_server_down_is_one_clear_line():
