@@ -1,5 +1,6 @@
 """One `graphthink eval` report from reports over disjoint slices of one dataset (a full-set run split over
-sessions): the tasks of each planner concatenated in the order given, summaries, tables and figure rebuilt.
+sessions): the tasks of each planner, and of each closed-loop ablation, concatenated in the order given;
+summaries, tables and figure rebuilt.
 
     python bench/merge_reports.py OUT_DIR REPORT_DIR [REPORT_DIR ...]
 """
@@ -11,19 +12,22 @@ import json
 import sys
 from pathlib import Path
 
+from graphthink.eval.closed_loop import LoopRun, ablation_results
 from graphthink.eval.judge import Judgement
 from graphthink.eval.report import results, write_report
 
 
 def merge(dirs: list[Path]) -> dict:
-    """The merged results (closed-loop ablations are not merged: a report holding them is refused)."""
+    """The merged results; every report must hold the same planners, and the same closed-loop ablations under the
+    same replanner, or none."""
     parts = [json.loads((d / "results.json").read_text(encoding="utf-8")) for d in dirs]
-    names = list(parts[0]["planners"])
+    names, loops = list(parts[0]["planners"]), _loop_layout(parts[0])
     for d, part in zip(dirs, parts, strict=True):
         if list(part["planners"]) != names:
             raise ValueError(f"{d}/results.json: planners {list(part['planners'])}, expected {names}")
-        if "ablations" in part:
-            raise ValueError(f"{d}/results.json: holds closed-loop ablations, which are not merged")
+        if _loop_layout(part) != loops:
+            raise ValueError(f"{d}/results.json: {_describe(_loop_layout(part))}, expected {_describe(loops)}: "
+                             "merge slices run with the same --ablation and --replanner")
     runs = {n: [Judgement.from_json(t) for part in parts for t in part["planners"][n]["tasks"]] for n in names}
     ids = [j.id for j in runs[names[0]]]
     if len(set(ids)) != len(ids):
@@ -31,7 +35,24 @@ def merge(dirs: list[Path]) -> dict:
     datasets = list(dict.fromkeys(str(part["meta"].get("dataset", "?")) for part in parts))
     meta = {**parts[0]["meta"], "dataset": " + ".join(datasets), "tasks": len(ids),
             "merged_from": [str(d) for d in dirs]}
-    return results(runs, meta)
+    merged = results(runs, meta)
+    if loops is not None:
+        merged["ablations"] = ablation_results(
+            {p: {a: [LoopRun(**t) for part in parts for t in part["ablations"]["planners"][p][a]["tasks"]]
+                 for a in abls} for p, abls in loops[1].items()}, loops[0])
+    return merged
+
+
+def _describe(layout: tuple[str, dict[str, list[str]]] | None) -> str:
+    if layout is None:
+        return "no closed-loop ablations"
+    return f"closed-loop ablations {sorted({a for abls in layout[1].values() for a in abls})} ({layout[0]} replanner)"
+
+
+def _loop_layout(part: dict) -> tuple[str, dict[str, list[str]]] | None:
+    """(replanner, planner -> ablation names) of a report's closed-loop part, None without one."""
+    loops = part.get("ablations")
+    return None if loops is None else (loops["replanner"], {p: list(a) for p, a in loops["planners"].items()})
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,65 @@
+"""bench/merge_reports.py: reports over disjoint slices merge into the report of the whole set, closed-loop
+ablations included, and reports that do not fit together are refused."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from graphthink.datasets import generate, spec_for, write_rows
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def merge_reports():
+    spec = importlib.util.spec_from_file_location("bench_merge_reports", ROOT / "bench" / "merge_reports.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _eval(rows, path: Path, report: Path, *argv: str) -> Path:
+    write_rows(path, rows)
+    r = subprocess.run([sys.executable, "-m", "graphthink.cli", "eval", "--quiet", "--dataset", str(path),
+                        "--planner", "oracle", "--report", str(report), *argv],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    return report
+
+
+@pytest.fixture(scope="module")
+def reports(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("merge_reports")
+    rows = list(generate(spec_for("valid_unseen"), n=5, seed=3, progress=False))
+    loop = ("--ablation", "full,no_replan,no_memory")
+    return {"whole": _eval(rows, tmp / "all.jsonl", tmp / "whole", *loop),
+            "a": _eval(rows[:2], tmp / "a.jsonl", tmp / "a", *loop),
+            "b": _eval(rows[2:], tmp / "b.jsonl", tmp / "b", *loop),
+            "plain": _eval(rows[2:], tmp / "b.jsonl", tmp / "plain")}
+
+
+def test_slices_merge_into_the_whole_sets_report(merge_reports, reports, tmp_path):
+    assert merge_reports.main([str(tmp_path / "merged"), str(reports["a"]), str(reports["b"])]) == 0
+    merged = json.loads((tmp_path / "merged" / "results.json").read_text())
+    whole = json.loads((reports["whole"] / "results.json").read_text())
+    assert merged["ablations"] == whole["ablations"]  # every loop run and summary, decisions included
+    assert [t["id"] for t in merged["planners"]["oracle"]["tasks"]] == \
+        [t["id"] for t in whole["planners"]["oracle"]["tasks"]]
+    assert merged["meta"]["tasks"] == 5 and (tmp_path / "merged" / "report.md").is_file()
+
+
+@pytest.mark.parametrize(("pair", "needle"), [
+    (("a", "plain"), "no closed-loop ablations, expected closed-loop ablations"),
+    (("a", "a"), "the reports share tasks"),
+])
+def test_reports_that_do_not_fit_are_refused(merge_reports, reports, tmp_path, capsys, pair, needle):
+    out = tmp_path / "merged"
+    assert merge_reports.main([str(out), *(str(reports[p]) for p in pair)]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1 and not out.exists()
