@@ -16,6 +16,9 @@ OUT=${OUT:-out/loop-llm-rest}
 VU=data/generated/alfred_valid_unseen.jsonl
 export HF_HUB_OFFLINE=1
 [ -s $VU ] || $GT dataset alfred --split valid_unseen --out $VU --quiet
+ROWS=$(wc -l < $VU)
+[[ $FIRST =~ ^[0-9]+$ && $LAST =~ ^[0-9]+$ ]] && (( 1 <= FIRST && FIRST <= LAST && LAST <= ROWS )) || {
+  echo "loop_llm_slices: rows must be whole numbers with 1 <= FIRST <= LAST <= $ROWS, not '$FIRST' '$LAST'" >&2; exit 2; }
 name=$(printf "rows-%04d-%04d" "$FIRST" "$LAST")
 [ -s "$OUT/$name/results.json" ] && { echo "$OUT/$name: done"; exit 0; }
 mkdir -p "$OUT/slices"

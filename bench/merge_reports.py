@@ -25,8 +25,8 @@ def merge(dirs: list[Path]) -> dict:
     for d, part in zip(dirs, parts, strict=True):
         if list(part["planners"]) != names:
             raise ValueError(f"{d}/results.json: planners {list(part['planners'])}, expected {names}")
-        if _loop_layout(part) != loops:
-            raise ValueError(f"{d}/results.json: {_describe(_loop_layout(part))}, expected {_describe(loops)}: "
+        if (layout := _loop_layout(part)) != loops:
+            raise ValueError(f"{d}/results.json: {_describe(layout)}, expected {_describe(loops)}: "
                              "merge slices run with the same --ablation and --replanner")
     runs = {n: [Judgement.from_json(t) for part in parts for t in part["planners"][n]["tasks"]] for n in names}
     ids = [j.id for j in runs[names[0]]]
@@ -62,7 +62,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     try:
         out = write_report(args.out, merge(args.reports))
-    except (OSError, ValueError, KeyError) as exc:
+    except (OSError, ValueError, KeyError, TypeError) as exc:
         print(f"merge_reports: {exc}", file=sys.stderr)
         return 2
     print(f"report: {out / 'report.md'}")
