@@ -607,12 +607,12 @@ def is_local(spec: str | None) -> bool:
 
 
 def make_backend(spec: str | None = None, model: str | None = None, *, threads: int | None = None,
-                 dtype: str | None = None, **kwargs) -> Backend:
+                 dtype: str | None = None) -> Backend:
     """`transformers` (default; `model` a local HF dir or None for the bundled model) or an http(s) base URL.
     `threads` and `dtype` apply to the local backend only (None keeps its default); a server ignores them."""
     if is_local(spec):
         local = {k: v for k, v in (("threads", threads), ("dtype", dtype)) if v is not None}
-        return TransformersBackend(model, **local, **kwargs)
+        return TransformersBackend(model, **local)
     if spec.startswith(("http://", "https://")):
-        return OpenAIBackend(spec, model=model or "default", **kwargs)
+        return OpenAIBackend(spec, model=model or "default")
     raise ValueError(f"unknown backend {spec!r}: use 'transformers' or an http(s):// base URL")
