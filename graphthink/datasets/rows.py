@@ -105,10 +105,15 @@ def read_rows(path: str | Path) -> list[Row]:
             if not line.strip():
                 continue
             try:
-                rows.append(Row.model_validate(json.loads(line)))
-            except (json.JSONDecodeError, ValueError) as err:
-                msg = str(err).splitlines()[0] if isinstance(err, json.JSONDecodeError) else _first_error(err)
-                raise DatasetError(f"{path}:{i}: {msg}") from None
+                data = json.loads(line)
+            except json.JSONDecodeError as err:
+                found = line.strip()[:40]
+                raise DatasetError(f"{path}:{i}:{err.colno}: expected one JSON object per line (a JSONL dataset), "
+                                   f"found {found!r} ({err.msg})") from None
+            try:
+                rows.append(Row.model_validate(data))
+            except ValueError as err:
+                raise DatasetError(f"{path}:{i}: {_first_error(err)}") from None
     return rows
 
 

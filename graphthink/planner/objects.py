@@ -55,7 +55,16 @@ def normalize(domain: Domain, env: Mapping[str, Iterable[str]]) -> dict[str, lis
 
 
 def load_objects(domain: Domain, spec: str) -> dict[str, list[str]]:
-    """`Apple,Knife,CounterTop` or a JSON file: {"obj": [...], "rec": [...]} or a flat list of names."""
+    """`Apple,Knife,CounterTop` or a JSON file: {"obj": [...], "rec": [...]} or a flat list of names; a scene
+    with no object is an error (the planner would have nothing to plan with)."""
+    env = _read_objects(domain, spec)
+    if not any(env.values()):
+        where = f"{spec}: " if spec.strip() else ""
+        raise ObjectsError(f"{where}no scene objects given: name them, e.g. --objects Apple,Knife,CounterTop")
+    return env
+
+
+def _read_objects(domain: Domain, spec: str) -> dict[str, list[str]]:
     path = Path(spec)
     if spec.endswith(".json") or path.is_file():
         if path.is_file() and path.stat().st_size > MAX_OBJECTS_BYTES:

@@ -83,7 +83,7 @@ def test_jsonl_roundtrip_and_bad_file(tmp_path, sets):
     assert read_rows(path) == sets["train"]
     bad = tmp_path / "bad.jsonl"
     bad.write_text(path.read_text().splitlines()[0] + "\n{not json\n")
-    with pytest.raises(DatasetError, match=r"bad.jsonl:2:"):
+    with pytest.raises(DatasetError, match=r"bad.jsonl:2:2: expected one JSON object per line .*found '\{not json'"):
         read_rows(bad)
     row = json.loads(path.read_text().splitlines()[0])
     del row["gt_plan"]

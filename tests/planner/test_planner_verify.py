@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from graphthink.plan import Step, parse_completion
 from graphthink.planner.objects import ObjectsError, load_objects, split_objects
 from graphthink.planner.verify import Level, verify_completion, verify_steps
@@ -71,6 +73,10 @@ def test_objects_flat_list_json_file_and_errors(alfred_domain, tmp_path):
         assert str(err).startswith(f"{f}:1:")
     else:
         raise AssertionError("bad JSON accepted")
+    f.write_text('{"obj": [], "rec": []}')
+    for empty in (" , ", str(f)):
+        with pytest.raises(ObjectsError, match="no scene objects given"):
+            load_objects(alfred_domain, empty)
 
 
 def test_one_object_in_two_arguments_is_an_affordance_error(alfred_domain):
