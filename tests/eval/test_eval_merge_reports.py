@@ -63,3 +63,19 @@ def test_reports_that_do_not_fit_are_refused(merge_reports, reports, tmp_path, c
     assert merge_reports.main([str(out), *(str(reports[p]) for p in pair)]) == 2
     err = capsys.readouterr().err
     assert needle in err and err.count("\n") == 1 and not out.exists()
+
+
+def test_compare_runs_reads_closed_loop_runs_task_by_task(reports, capsys):
+    spec = importlib.util.spec_from_file_location("bench_compare_runs", ROOT / "bench" / "compare_runs.py")
+    compare_runs = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(compare_runs)
+    assert compare_runs.main([str(reports["whole"]), str(reports["b"]), "--ablation", "no_memory"]) == 0
+    assert "no_memory, 3 shared tasks" in capsys.readouterr().out
+    whole = compare_runs.loop_tasks(reports["whole"], None, "no_replan")
+    full = compare_runs.loop_tasks(reports["whole"], None, "full")
+    c = compare_runs.compare_loops(whole, full)
+    assert c["tasks"] == 5 and c["lost"] == [] and compare_runs.compare_loops(full, full)["same"] == 5
+    assert compare_runs.main([str(reports["whole"]), str(reports["plain"]), "--ablation", "full"]) == 2
+    assert "plain: no closed-loop runs" in capsys.readouterr().err
+    assert compare_runs.main([str(reports["whole"]), str(reports["a"]), "--ablation", "no_replan_low"]) == 2
+    assert "no closed-loop run 'no_replan_low'" in capsys.readouterr().err
