@@ -12,7 +12,7 @@ from graphthink.domain import load_domain
 from graphthink.loop import ablation, run_episode
 from graphthink.memory.vocab import Vocabulary
 from graphthink.planner.backends import ScriptedBackend
-from graphthink.replanning.backends import ReplanGenerator
+from graphthink.replanning.backends import ReplanGenerator, length_groups
 from graphthink.replanning.batching import LockstepBatcher, run_lockstep
 from graphthink.replanning.mismatch import mismatch_tasks
 from graphthink.replanning.replanner import Replanner
@@ -69,13 +69,30 @@ def test_requests_wait_for_every_live_episode(domain, episodes):
             calls.append(len(prompts))
             return super().generate(prompts, *args, **kwargs)
 
-    gen = ReplanGenerator(Counting(answer))
+    gen = ReplanGenerator(Counting(answer), length_slack=None)  # one backend call per batch
     vocab = Vocabulary(domain)
     jobs = [lambda g, ep=ep: run_episode(domain, vocab, ep, Replanner(domain, g), ablation("full"))
             for ep in episodes]
     run_lockstep(jobs, gen, len(jobs))
     assert calls[0] == len(jobs)  # every episode's first checkpoint in one generation
     assert max(calls) > 1 and sum(calls) == len(gen.backend.prompts)
+
+
+def test_a_batch_is_sent_in_groups_of_similar_length_and_answered_in_order():
+    assert length_groups([300, 610, 250, 320, 600], 1.2) == [[2, 0], [3], [4, 1]]
+    assert length_groups([5, 5, 5], 1.0) == [[0, 1, 2]] and length_groups([], 1.2) == []
+    sizes: list[int] = []
+
+    class Echo(ScriptedBackend):
+        def generate(self, prompts, *args, **kwargs):
+            sizes.append(len(prompts))
+            return super().generate(prompts, *args, **kwargs)
+
+    prompts = ["a" * 300, "b" * 610, "c" * 250, "d" * 600]
+    gen = ReplanGenerator(Echo(lambda messages: messages[-1]["content"][0]))
+    assert gen.generate_many(prompts, [None] * 4) == ["a", "b", "c", "d"] and sorted(sizes) == [2, 2]
+    with pytest.raises(ValueError, match="length_slack must be at least 1"):
+        ReplanGenerator(Echo(["KEEP"]), length_slack=0.5)
 
 
 def test_a_generator_error_reaches_every_waiting_episode():
