@@ -79,3 +79,15 @@ def test_compare_runs_reads_closed_loop_runs_task_by_task(reports, capsys):
     assert "plain: no closed-loop runs" in capsys.readouterr().err
     assert compare_runs.main([str(reports["whole"]), str(reports["a"]), "--ablation", "no_replan_low"]) == 2
     assert "no closed-loop run 'no_replan_low'" in capsys.readouterr().err
+
+
+def test_loop_rule_beside_reruns_a_reports_loops_on_its_plans(reports, capsys):
+    spec = importlib.util.spec_from_file_location("bench_loop_rule_beside", ROOT / "bench" / "loop_rule_beside.py")
+    beside = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(beside)
+    assert beside.main([str(reports["whole"])]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert [ln.split()[1] for ln in lines] == ["full", "no_replan", "no_memory"]
+    assert all("won 0 lost 0; outcomes equal 5/5" in ln for ln in lines)  # the report's loops are rule ones
+    assert beside.main([str(reports["plain"])]) == 2
+    assert "expected closed-loop runs of one planner, found []" in capsys.readouterr().err
