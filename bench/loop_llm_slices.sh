@@ -5,8 +5,11 @@
 # replanner call). valid_unseen is run in slices of rows, one report each, so the run can span sessions:
 #   bash bench/loop_llm_slices.sh FIRST LAST     # rows FIRST..LAST (1-based) of valid_unseen -> out/loop-llm-rest/
 #   python bench/merge_reports.py out/loop-llm-rest/merged out/loop-llm-rest/rows-*  # in row order, once all 821 ran
-# A slice that already has its report is skipped. A slice of 48 rows took 33 min alone on 2 AVX2 cores (twenty-fifth
-# session). no_replan_high turns off the high-level replanner, which is the LLM one, so it makes no model call.
+#   python bench/loop_rule_beside.py out/loop-llm-rest/rows-*                        # the rule replanner beside each
+# A slice that already has its report is skipped. A slice of 48 rows took 25-33 min alone on 2 AVX2 cores, and 17 min
+# once the replanner's batch was sent in groups of similar length (twenty-sixth session; rows 1-48 gave the same
+# runs, decisions included). no_replan_high turns off the high-level replanner, which is the LLM one, so it makes no
+# model call.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 FIRST=${1:?first row (1-based)}
