@@ -16,6 +16,9 @@ import sys
 from pathlib import Path
 from types import SimpleNamespace
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from compare_runs import compare_loops  # bench/compare_runs.py: the task-by-task comparison
+
 
 def rule_runs(report: Path) -> list[tuple[str, dict, dict]]:
     """(ablation, the report's runs by task id, the rule replanner's runs by task id) for each of its ablations."""
@@ -40,24 +43,19 @@ def rule_runs(report: Path) -> list[tuple[str, dict, dict]]:
 
 
 def line(report: Path, name: str, llm: dict, rule: dict) -> str:
-    ids = list(llm)
-    n = len(ids)
-
-    def rate(runs: dict, key: str) -> float:
-        return 100 * sum(float(runs[i][key]) for i in ids) / max(n, 1)
-
-    won = sum(llm[i]["success"] and not rule[i]["success"] for i in ids)
-    lost = sum(rule[i]["success"] and not llm[i]["success"] for i in ids)
-    keys = ("success", "gc", "replans", "steps")
-    same = sum(all(llm[i][k] == rule[i][k] for k in keys) for i in ids)
+    c = compare_loops(rule, llm)
     calls: dict[str, int] = {}
-    for i in ids:
-        for k, v in llm[i]["decisions"].items():
+    for run in llm.values():
+        for k, v in run["decisions"].items():
             calls[k] = calls.get(k, 0) + v
     who = ", ".join(f"{k} {v}" for k, v in sorted(calls.items())) or "none"
-    return (f"{report.name} {name} n {n}: LLM SR {rate(llm, 'success'):.2f} GC {rate(llm, 'gc'):.2f}; "
-            f"rule SR {rate(rule, 'success'):.2f} GC {rate(rule, 'gc'):.2f}; won {won} lost {lost}; "
-            f"outcomes equal {same}/{n}; LLM decisions: {who}")
+
+    def gc(runs: dict) -> float:
+        return 100 * sum(float(runs[i]["gc"]) for i in llm) / max(len(llm), 1)
+
+    return (f"{report.name} {name} n {c['tasks']}: LLM SR {c['b']:.2f} GC {gc(llm):.2f}; "
+            f"rule SR {c['a']:.2f} GC {gc(rule):.2f}; won {len(c['won'])} lost {len(c['lost'])}; "
+            f"outcomes equal {c['same']}/{c['tasks']}; LLM decisions: {who}")
 
 
 def main(argv: list[str] | None = None) -> int:
