@@ -8,6 +8,7 @@
 # The few-shot row is not rerun: 91 % of its plans do not parse, which no grounding changes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+(( $# == 0 )) || { echo "vh_baselines: takes no arguments, not '$*' (OUT=DIR sets where the reports go)" >&2; exit 2; }
 GT=${GT:-.venv/bin/graphthink}
 OUT=${OUT:-out/vh-baselines}
 export HF_HUB_OFFLINE=1
