@@ -26,20 +26,6 @@ from graphthink.planner.prompting import PromptBuilder
 from graphthink.planner.rerank import Reranker
 
 
-def reference(backend, prompt: str, answers: list[str]) -> list[float]:
-    """One forward of prompt + answer + end of turn per answer, no cache kept between them."""
-    ids = backend.encode(prompt)
-    end = backend.tok.convert_tokens_to_ids("<|im_end|>")
-    out = []
-    with torch.inference_mode():
-        for answer in answers:
-            target = [*backend.tok(answer, add_special_tokens=False).input_ids, end]
-            logits = backend.model(torch.tensor([ids + target])).logits[0, len(ids) - 1:-1].float()
-            rows = torch.log_softmax(logits, -1)
-            out.append(float(rows[torch.arange(len(target)), torch.tensor(target)].sum()))
-    return out
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--report", required=True, help="a VirtualHome report whose plans are the model's own")
@@ -67,12 +53,12 @@ def main() -> None:
         pool = rerank.pool(mine or None, domain, task.instruction, env, initial)
         pools.append((prompts.build(task.instruction, env), [format_answer(list(c)) for c in pool]))
     backend.score(*pools[0])  # warm-up
-    reference(backend, *pools[0])
+    backend.score_each(*pools[0])
     timed = {"score": 0.0, "reference": 0.0}
     scores: dict[str, list[list[float]]] = {"score": [], "reference": []}
     for prompt, answers in pools:
         backend.score(prompt, answers[:1])  # the planner scores right after decoding: its prompt is cached
-        for name, fn in (("score", backend.score), ("reference", lambda p, a: reference(backend, p, a))):
+        for name, fn in (("score", backend.score), ("reference", backend.score_each)):
             t0 = time.perf_counter()
             scores[name].append(fn(prompt, answers))
             timed[name] += time.perf_counter() - t0

@@ -561,17 +561,12 @@ class TransformersBackend:
         if not answers:
             return []
         ids = self.encode(prompt)
-        end = self.tok.convert_tokens_to_ids("<|im_end|>")
-        end = end if isinstance(end, int) and end >= 0 else self.tok.eos_token_id
-        targets = [[*self.tok(answer, add_special_tokens=False).input_ids, end] for answer in answers]
+        targets = self._answer_tokens(answers)
         common = 0  # shared by all, and each keeps a token of its own
         while common < min(map(len, targets)) - 1 and len({t[common] for t in targets}) == 1:
             common += 1
 
-        def logp(logits, tokens: list[int]) -> float:
-            rows = torch.log_softmax(logits.float(), -1)
-            return float(rows[torch.arange(len(tokens)), torch.tensor(tokens)].sum())
-
+        logp = self._log_probability
         with torch.inference_mode():
             first, cache, _ = self._prefill(ids, common + max(map(len, targets)))
             shared, logits = 0.0, first
@@ -590,6 +585,27 @@ class TransformersBackend:
                     cache.crop(len(ids) + common if self.engine is not None else 1 - len(own))
                 out.append(shared + logp(rows, own))
         return out
+
+    def score_each(self, prompt: Prompt, answers: Sequence[str]) -> list[float]:
+        """What `score` computes, the plain way: one full forward of prompt + answer + end of turn per answer, no
+        cache kept. The reference `score` is checked and benchmarked against."""
+        torch = self.torch
+        ids = self.encode(prompt)
+        with torch.inference_mode():
+            return [self._log_probability(self.model(torch.tensor([ids + target])).logits[0, len(ids) - 1:-1], target)
+                    for target in self._answer_tokens(answers)]
+
+    def _answer_tokens(self, answers: Sequence[str]) -> list[list[int]]:
+        """Each answer's tokens and the end of the assistant's turn (the tokenizer's EOS where it has no im_end)."""
+        end = self.tok.convert_tokens_to_ids("<|im_end|>")
+        end = end if isinstance(end, int) and end >= 0 else self.tok.eos_token_id
+        return [[*self.tok(answer, add_special_tokens=False).input_ids, end] for answer in answers]
+
+    def _log_probability(self, logits, tokens: list[int]) -> float:
+        """The summed log-probability of `tokens` under next-token `logits` (one row per token)."""
+        torch = self.torch
+        rows = torch.log_softmax(logits.float(), -1)
+        return float(rows[torch.arange(len(tokens)), torch.tensor(tokens)].sum())
 
     def generate(self, prompts, max_new_tokens=256, *, temperature=0.0, constraint=None):
         """`constraint`: None, a grammar, a PlanConstraint, or a list of those (one per prompt)."""

@@ -100,15 +100,7 @@ def test_the_trained_model_scores_its_own_plan_above_a_wrong_one(vh):
     assert -1e4 < reversed_ < mine < 0
     # the answers' shared beginning runs once and each answer's tail on the cache cut back after it: the same
     # numbers as one full forward of prompt + answer each (the first answer twice: the cut leaves no trace)
-    torch = backend.torch
     answers = [format_answer(own), format_answer(own[::-1]), format_answer(own[:1]), format_answer(own)]
-    ids = backend.encode(prompt)
-    end = backend.tok.convert_tokens_to_ids("<|im_end|>")
-    full = []
-    with torch.inference_mode():
-        for answer in answers:
-            target = [*backend.tok(answer, add_special_tokens=False).input_ids, end]
-            rows = torch.log_softmax(backend.model(torch.tensor([ids + target])).logits[0, len(ids) - 1:-1].float(), -1)
-            full.append(float(rows[torch.arange(len(target)), torch.tensor(target)].sum()))
+    full = backend.score_each(prompt, answers)
     assert backend.score(prompt, answers) == pytest.approx(full, abs=0.05)
     assert backend.score(prompt, []) == []
