@@ -71,6 +71,19 @@ def test_a_switch_takes_an_instance_it_changes_and_plugs_in_an_unplugged_one(vh,
     assert j.executable and "[SIT] <chair> (356)" in j.script, (j.error, j.message)
 
 
+def test_a_grab_from_a_closed_container_opens_it_first(vh, tasks):
+    novel = tasks["617_2"]  # novel 1000 lies in the closed nightstand 100: the agent is close to both after the walk
+    j = judge(vh, novel, [Step.parse(s) for s in ("Walk(bedroom)", "PickUp(novel)", "Read(novel)")])
+    assert j.success and j.additional_steps == 0, (j.script, j.error, j.message)
+    assert j.script.index("[OPEN] <nightstand> (100)") < j.script.index("[GRAB] <novel> (1000)")
+    glass = tasks["286_2"]  # the plan opens the freezer, but the glass it grounds to is in the closed cupboard 229
+    j = judge(vh, glass, [Step.parse(s) for s in ("Walk(dining_room)", "PickUp(water_glass)", "Drink(water_glass)")])
+    assert j.executable and "[OPEN] <cupboard> (229)" in j.script, (j.script, j.error, j.message)
+    free = tasks["963_2"]  # a phone out in the open: nothing to open
+    j = judge(vh, free, [Step.parse(s) for s in ("Walk(phone)", "PickUp(phone)")])
+    assert j.executable and not any(line.startswith("[OPEN]") for line in j.script)
+
+
 def test_every_test_task_gt_plan_abstracts_and_executes(vh):
     _, test = split(load_tasks())
     assert len(test) == 105

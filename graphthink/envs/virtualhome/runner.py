@@ -6,8 +6,8 @@ As in EAI, an additional step (the action's effect already holds: grabbing what 
 is counted but does not stop execution; any other runtime error does.
 
 Between a step's translation and the simulator stand what only the grounded instance decides: a walk is skipped
-when the agent is already there (a FIND while it sits or lies), and an unplugged appliance is plugged in before
-it is switched on.
+when the agent is already there (a FIND while it sits or lies), an unplugged appliance is plugged in before
+it is switched on, and a closed container is opened before something inside it is grabbed.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 from graphthink.envs.virtualhome.env import StepResult, VirtualHomeEnv
 from graphthink.envs.virtualhome.goals import Goal
-from graphthink.envs.virtualhome.grounding import Grounder, GroundingError, Line, expand
+from graphthink.envs.virtualhome.grounding import Grounder, GroundingError, Line, Obj, expand
 from graphthink.plan import Step
 from gtdomain.ir import Domain
 
@@ -62,15 +62,39 @@ def _navigate(env: VirtualHomeEnv, line: Line) -> Line | None:
     return line
 
 
-def _plug_first(env: VirtualHomeEnv, line: Line) -> Line | None:
-    """A [PLUGIN] before switching on an unplugged appliance: which instance a step takes, and so whether it is
-    plugged in, is known only here (the plan's class-level scene says "plugged" when any instance is)."""
-    if line.action != "SWITCHON" or len(line.objects) != 1:
-        return None
-    target = line.objects[0].id
-    node = next((n for n in env.graph()["nodes"] if n["id"] == target), None)
-    unplugged = node is not None and "PLUGGED_OUT" in node["states"] and "HAS_PLUG" in node.get("properties", ())
-    return Line("PLUGIN", line.objects, line.step) if unplugged else None
+def _close_to(graph: Mapping, char_id: int, target: int) -> bool:
+    return any(e["from_id"] == char_id and e["to_id"] == target and e["relation_type"] == "CLOSE"
+               for e in graph["edges"])
+
+
+def _prerequisites(env: VirtualHomeEnv, line: Line) -> tuple[Line, ...]:
+    """The lines a step's instance needs before `line`, known only once it is grounded (the plan's class-level
+    scene says `plugged(television)` when any television is, and `inside(glass, cupboard)` for some glass):
+    a [PLUGIN] before switching on an unplugged appliance; before a [GRAB] of something in a closed container,
+    a walk to the container if the agent is not close to it, an [OPEN], and a walk back to the object."""
+    if len(line.objects) != 1 or line.action not in ("SWITCHON", "GRAB"):
+        return ()
+    target = line.objects[0]
+    g = env.graph()
+    nodes = {n["id"]: n for n in g["nodes"]}
+    node = nodes.get(target.id)
+    if node is None:
+        return ()
+    if line.action == "SWITCHON":
+        unplugged = "PLUGGED_OUT" in node["states"] and "HAS_PLUG" in node.get("properties", ())
+        return (Line("PLUGIN", line.objects, line.step),) if unplugged else ()
+    closed = [nodes[e["to_id"]] for e in g["edges"]
+              if e["from_id"] == target.id and e["relation_type"] == "INSIDE" and e["to_id"] in nodes
+              and "CLOSED" in nodes[e["to_id"]]["states"] and nodes[e["to_id"]]["category"] != "Rooms"]
+    out: list[Line] = []
+    for c in closed:
+        box = (Obj(c["class_name"], c["id"]),)
+        if not _close_to(g, env.char_id, c["id"]):
+            out.append(Line("WALK", box, line.step))
+        out.append(Line("OPEN", box, line.step))
+    if any(x.action == "WALK" for x in out):
+        out.append(Line("WALK", line.objects, line.step))
+    return tuple(out)
 
 
 def run_plan(domain: Domain, steps: Sequence[Step], graph: Mapping, goal: Goal) -> PlanRun:
@@ -93,7 +117,7 @@ def run_plan(domain: Domain, steps: Sequence[Step], graph: Mapping, goal: Goal) 
             todo = _navigate(env, line)
             if todo is None:
                 continue
-            for part in filter(None, (_plug_first(env, todo), todo)):
+            for part in (*_prerequisites(env, todo), todo):
                 res = env.step(part.text())
                 if res.ok:
                     continue
