@@ -84,6 +84,19 @@ def test_a_grab_from_a_closed_container_opens_it_first(vh, tasks):
     assert j.executable and not any(line.startswith("[OPEN]") for line in j.script)
 
 
+def test_a_seated_agent_grabs_what_it_holds_again_rather_than_reach_across_the_room(vh, tasks):
+    book = tasks["628_1"]  # the novel is in hand; the other novels are out of reach of the couch
+    plan = [Step.parse(s) for s in ("Walk(home_office)", "PickUp(novel)", "Sit(couch)", "PickUp(novel)",
+                                    "Read(novel)")]
+    j = judge(vh, book, plan)
+    # the repeated grab is an additional step (counted, not executed): one novel was grabbed, and it was read
+    assert j.success and j.additional_steps == 1, (j.script, j.error, j.message)
+    assert len([line for line in j.script if line.startswith("[GRAB] <novel>")]) == 1, j.script
+    # standing, a second PickUp still takes another instance (two hands)
+    j = judge(vh, book, [Step.parse(s) for s in ("Walk(home_office)", "PickUp(novel)", "PickUp(novel)")])
+    assert len({line for line in j.script if line.startswith("[GRAB] <novel>")}) == 2, (j.script, j.message)
+
+
 def test_every_test_task_gt_plan_abstracts_and_executes(vh):
     _, test = split(load_tasks())
     assert len(test) == 105

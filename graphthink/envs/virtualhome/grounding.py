@@ -5,7 +5,8 @@ Plan steps name object types. For domains/virtualhome.gt they are VirtualHome cl
 types (`CounterTop`) are first mapped through domains/data/virtualhome_names.json (`kitchen_counter`). An
 instance is chosen per class when the step is executed, from what the scene and the plan show (never the GT
 program's ids), in this order of preference:
-1. one in the agent's hands (one not in its hands when the step grabs it);
+1. one in the agent's hands (one not in its hands when the step grabs it -- unless the agent sits or lies and
+   none other is within its reach: it grabs what it holds again, an additional step, rather than get up);
 2. for a grab, the instance the plan last put down (`PickUp(cup); Put(cup, sink); PickUp(cup)` takes the same
    cup again) unless the plan's next placement of that class puts it where that instance already lies
    (`Put(plate, dishwasher)` twice: two plates);
@@ -124,9 +125,9 @@ class Grounder:
                 in_hand = n["id"] in held
                 elsewhere = self._room_of.get(n["id"]) != self._char_room
                 unchanged = bool(sets) and sets <= self._states.get(n["id"], frozenset())
-                return (in_hand if grab else not in_hand, n["id"] != again,
-                        seated and n["id"] not in self._at_hand, seated and elsewhere,
-                        unchanged, n["id"] in used, elsewhere, n["id"])
+                out_of_reach = seated and n["id"] not in self._at_hand
+                return (grab and out_of_reach and not in_hand, in_hand if grab else not in_hand, n["id"] != again,
+                        out_of_reach, seated and elsewhere, unchanged, n["id"] in used, elsewhere, n["id"])
 
             pick = min(nodes, key=rank)
             return Obj(pick["class_name"], pick["id"])
