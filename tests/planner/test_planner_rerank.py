@@ -91,7 +91,9 @@ def test_the_trained_model_scores_its_own_plan_above_a_wrong_one(vh):
     from graphthink.planner import Planner, TransformersBackend
     from graphthink.planner.prompting import PromptBuilder
 
-    backend = TransformersBackend(str(VH_PLANNER), threads=2)
+    # float32: on a CPU with bf16 units `auto` decodes in bf16 (int8 weights for short passes), whose rounding
+    # moves a score by ~0.2 nats between the cached and the full forward; the cache arithmetic is what is checked
+    backend = TransformersBackend(str(VH_PLANNER), threads=2, dtype="float32")
     instruction = "Browse internet. I sit at the computer, switch it on and look at the screen."
     own = Planner(vh, backend, strategy="compact", state_aware=True, verify=False).plan(instruction, ENV).plan
     assert own
