@@ -46,6 +46,12 @@ def _held(env: VirtualHomeEnv) -> frozenset[int]:
                      if e["from_id"] == env.char_id and e["relation_type"] in ("HOLDS_RH", "HOLDS_LH"))
 
 
+def _near(graph: Mapping, char_id: int, target: int, relations: tuple[str, ...] = ("CLOSE",)) -> bool:
+    """Whether the agent has one of `relations` to `target` (CLOSE: within reach; INSIDE: in that room)."""
+    return any(e["from_id"] == char_id and e["to_id"] == target and e["relation_type"] in relations
+               for e in graph["edges"])
+
+
 def _navigate(env: VirtualHomeEnv, line: Line) -> Line | None:
     """How to carry out a WALK of a translation: skipped when the agent is already close to the target (or in
     that room); a FIND (reach for it) while the agent sits or lies, as VirtualHome's programs do."""
@@ -53,18 +59,12 @@ def _navigate(env: VirtualHomeEnv, line: Line) -> Line | None:
         return line
     target = line.objects[0].id
     g = env.graph()
-    if any(e["from_id"] == env.char_id and e["to_id"] == target and e["relation_type"] in ("CLOSE", "INSIDE")
-           for e in g["edges"]):
+    if _near(g, env.char_id, target, ("CLOSE", "INSIDE")):
         return None
     char = next(n for n in g["nodes"] if n["id"] == env.char_id)
     if {"SITTING", "LYING"} & set(char["states"]):
         return Line("FIND", line.objects, line.step)
     return line
-
-
-def _close_to(graph: Mapping, char_id: int, target: int) -> bool:
-    return any(e["from_id"] == char_id and e["to_id"] == target and e["relation_type"] == "CLOSE"
-               for e in graph["edges"])
 
 
 def _prerequisites(env: VirtualHomeEnv, line: Line) -> tuple[Line, ...]:
@@ -89,7 +89,7 @@ def _prerequisites(env: VirtualHomeEnv, line: Line) -> tuple[Line, ...]:
     out: list[Line] = []
     for c in closed:
         box = (Obj(c["class_name"], c["id"]),)
-        if not _close_to(g, env.char_id, c["id"]):
+        if not _near(g, env.char_id, c["id"]):
             out.append(Line("WALK", box, line.step))
         out.append(Line("OPEN", box, line.step))
     if any(x.action == "WALK" for x in out):
