@@ -1,0 +1,203 @@
+"""A validation fold of the VirtualHome train side, for choosing how the planner reranks without the test split.
+
+VirtualHome has no validation split and the shipped adapter saw every train task, so a reranking rule chosen on
+the test split is chosen on the test set. This script holds out one fold of the train side's programs (a
+program and its swap/reorder variants stay together, `source_group`; fold = sha1(program id) mod 5 == 0), so an
+adapter trained on the other four folds (`split` writes its rows) can be judged on the held-out programs' tasks:
+
+    python bench/vh_fold.py split --rows runs/vh-planner/data/vh_train.jsonl --out runs/vh-fold
+    graphthink train --stage sft --domain domains/virtualhome.gt --dataset runs/vh-fold/fit.jsonl \\
+        --config configs/sft_virtualhome_cpu.yaml --max-steps 156 --output runs/vh-fold/sft   # 3 epochs
+    python bench/vh_fold.py pools --model runs/vh-fold/sft/adapter --out runs/vh-fold/pools_k10.json
+    python bench/vh_fold.py table --pools runs/vh-fold/pools_k10.json
+
+`pools` builds, for each held-out base task (annotated or derived, no variant), what the planner chooses from
+(its own plan and the k most similar retrieved plans of its training rows that verify in the scene), judges each
+candidate in the simulator and scores it after the planner's prompt. `table` reads choosers off the pools.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+from pathlib import Path
+
+from rerank_choosers import CHOOSERS, Pool, pools_problem, successes
+
+FOLDS = 5
+
+
+def held_out(group: str) -> bool:
+    """Whether a program (`source_group`) is in the validation fold."""
+    return int(hashlib.sha1(group.encode()).hexdigest(), 16) % FOLDS == 0
+
+
+def split(rows_path: Path, out: Path) -> tuple[int, int]:
+    """fit.jsonl (the rows of the other folds) and held_out.jsonl under `out`; (fit, held-out) row counts."""
+    from graphthink.training.data import source_group
+
+    rows = [json.loads(line) for line in rows_path.read_text(encoding="utf-8").splitlines() if line.strip()]
+    out.mkdir(parents=True, exist_ok=True)
+    parts = {"fit": [r for r in rows if not held_out(source_group(r))],
+             "held_out": [r for r in rows if held_out(source_group(r))]}
+    for name, part in parts.items():
+        tmp = out / f"{name}.jsonl.tmp"
+        tmp.write_text("".join(json.dumps(r) + "\n" for r in part), encoding="utf-8")
+        tmp.replace(out / f"{name}.jsonl")
+    return len(parts["fit"]), len(parts["held_out"])
+
+
+def validation_tasks(held: Path, fit: Path) -> list:
+    """The held-out programs' own tasks (annotated or derived, no swap/reorder variant), less any whose
+    instruction a fit row has (VirtualHome gives some programs one description)."""
+    from graphthink.datasets.virtualhome_rows import train_side_task
+
+    def load(p: Path) -> list[dict]:
+        return [json.loads(line) for line in p.read_text(encoding="utf-8").splitlines() if line.strip()]
+
+    seen = {r["instruction"] for r in load(fit)}
+    rows = [r for r in load(held) if r["id"].endswith(("-annotated", "-derived")) and r["instruction"] not in seen]
+    return [t for t in map(train_side_task, (r["id"] for r in rows)) if t is not None]
+
+
+def positions(rerank, instruction: str, pool: list, own: bool) -> list[int]:
+    """Each candidate's retrieval position among the distinct most similar plans (1 = the most similar; 0 for
+    the model's own plan, the pool's first when `own`), so a pool built at k holds the pool of any smaller k."""
+    from itertools import islice
+
+    from graphthink.plan import Step
+    from graphthink.planner.prompting import distinct
+
+    order = [tuple(Step.parse(s) for s in rerank.examples[i].steps) for i in
+             islice(distinct(rerank.index.ranked(instruction), lambda i: rerank.examples[i].steps), rerank.k)]
+    return [0 if own and i == 0 else order.index(tuple(c)) + 1 for i, c in enumerate(pool)]
+
+
+def build(model: str, tasks: list, k: int, threads: int, kinds: dict[str, str]) -> list[Pool]:
+    """For each task: the planner's own plan (state-aware, verified, no reranking) and the `k` retrieved plans
+    that verify, each judged in the simulator and scored after the planner's prompt (and an empty instruction);
+    `near` is each candidate's retrieval position (0: the model's own plan), `kind` the task's (`kinds`)."""
+    from tqdm import tqdm
+
+    from graphthink.domain import load_domain
+    from graphthink.envs.virtualhome.evaluate import planner_view
+    from graphthink.eval.judge import judge
+    from graphthink.models import card_count, retrieval_rows
+    from graphthink.plan import format_answer
+    from graphthink.planner import Planner, make_backend
+    from graphthink.planner.rerank import Reranker
+
+    domain = load_domain("domains/virtualhome.gt")
+    backend = make_backend(None, model, threads=threads)
+    examples = retrieval_rows(model)
+    planner = Planner(domain, backend, strategy="compact", examples=examples, k=card_count(model, "examples_k", 2),
+                      state_aware=True)
+    rerank = Reranker(examples, k)
+    pools = []
+    for task in tqdm(tasks, desc="pools", unit="task"):
+        env, initial = planner_view(domain, task)
+        res = planner.plan(task.instruction, env, extra_state=initial)
+        own = tuple(res.plan) if res.valid else None
+        pool = rerank.pool(own, domain, task.instruction, env, initial)
+        answers = [format_answer(list(c)) for c in pool]
+        prompt = planner.prompts.build(task.instruction, env)
+        pools.append({
+            "id": task.id, "kind": kinds[task.id], "own": own is not None,
+            "pool": [[s.text() for s in c] for c in pool],
+            "near": positions(rerank, task.instruction, pool, own is not None),
+            "wins": [judge(domain, task, list(c)).success for c in pool],
+            "score": backend.score(prompt, answers) if answers else [],
+            "null": backend.score(planner.prompts.build("", env), answers) if answers else [],
+            "ntok": [len(backend.tok(a, add_special_tokens=False).input_ids) + 1 for a in answers]})
+    return pools
+
+
+def within(pools: list[Pool], k: int) -> list[Pool]:
+    """The pools a planner retrieving `k` plans would have (own plan and retrieval positions up to k)."""
+    keys = ("pool", "wins", "score", "null", "ntok", "near")
+    return [{**t, **{key: [t[key][i] for i in range(len(t["pool"])) if t["near"][i] <= k] for key in keys}}
+            for t in pools]
+
+
+BONUSES = (0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0)
+
+
+def step_bonus(b: float):
+    """sum of the answer's log-probs + b per step: the likelihood's preference for short plans, offset."""
+    return lambda t, i: t["score"][i] + b * len(t["pool"][i])
+
+
+def own_bonus(b: float):
+    """sum of the answer's log-probs + b for the model's own plan: trust in what it wrote, against retrieval."""
+    return lambda t, i: t["score"][i] + (b if t["near"][i] == 0 else 0.0)
+
+
+def table(pools: list[Pool], ks: tuple[int, ...]) -> str:
+    n = len(pools)
+    lines = [f"{n} tasks; the model's own plan reaches the goal on {sum(t['wins'][0] for t in pools if t['own'])}",
+             "| chooser | " + " | ".join(f"k {k}" for k in ks) + " |", "|---|" + "---|" * len(ks)]
+    choosers = {**CHOOSERS, **{f"sum + {b} per step": step_bonus(b) for b in BONUSES if b},
+                **{f"sum + {b} for the own plan": own_bonus(b) for b in BONUSES if b}}
+    for name, choose in [("a winning candidate (ceiling)", None), *choosers.items()]:
+        cells = []
+        for k in ks:
+            part = within(pools, k)
+            won = sum(any(t["wins"]) for t in part) if choose is None else successes(part, choose)
+            cells.append(f"{won} ({100 * won / n:.1f} %)")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    s = sub.add_parser("split", help="fit.jsonl and held_out.jsonl from the train side's rows")
+    s.add_argument("--rows", type=Path, required=True)
+    s.add_argument("--out", type=Path, required=True)
+    p = sub.add_parser("pools", help="judged and scored pools (held-out tasks, or --split test)")
+    p.add_argument("--model", required=True, help="the adapter (its retrieval.jsonl is what it retrieves from)")
+    p.add_argument("--fold", type=Path, default=Path("runs/vh-fold"), help="split's --out (held-out tasks)")
+    p.add_argument("--split", choices=("held_out", "test"), default="held_out")
+    p.add_argument("--k", type=int, default=10)
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--out", type=Path, required=True)
+    t = sub.add_parser("table", help="choosers on stored pools, at k 5 and 10")
+    t.add_argument("--pools", type=Path, required=True)
+    args = ap.parse_args()
+    if args.cmd == "split":
+        fit, held = split(args.rows, args.out)
+        print(f"fit {fit} rows, held out {held}")
+    elif args.cmd == "pools":
+        if args.out.exists():
+            raise SystemExit(f"vh_fold: error: {args.out} exists; name a new --out file")
+        from graphthink.eval.virtualhome import vh_tasks
+
+        train, tasks = vh_tasks()
+        if args.split == "test":
+            kinds = {t.id: "test" for t in tasks}
+        else:
+            tasks = validation_tasks(args.fold / "held_out.jsonl", args.fold / "fit.jsonl")
+            annotated = {t.id for t in train}
+            kinds = {t.id: "annotated" if t.id in annotated else "derived" for t in tasks}
+        pools = build(args.model, tasks, args.k, args.threads, kinds)
+        tmp = args.out.with_name(args.out.name + ".tmp")
+        tmp.write_text(json.dumps(pools, indent=1), encoding="utf-8")
+        tmp.replace(args.out)
+    else:
+        try:
+            pools = json.loads(args.pools.read_text(encoding="utf-8"))
+            problem = pools_problem(pools)
+        except (OSError, ValueError) as err:
+            problem = f"{err.__class__.__name__}: {err}"
+        if problem:
+            raise SystemExit(f"vh_fold: error: {args.pools}: {problem}")
+        print(table(pools, (5, 10)))
+        annotated = [t for t in pools if t.get("kind") == "annotated"]
+        if annotated and len(annotated) < len(pools):
+            print("\nThe held-out annotated tasks alone (a goal annotation, as the test tasks have):")
+            print(table(annotated, (5, 10)))
+
+
+if __name__ == "__main__":
+    main()
