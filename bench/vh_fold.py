@@ -7,7 +7,7 @@ adapter trained on the other four folds (`split` writes its rows) can be judged 
 
     python bench/vh_fold.py split --rows runs/vh-planner/data/vh_train.jsonl --out runs/vh-fold
     graphthink train --stage sft --domain domains/virtualhome.gt --dataset runs/vh-fold/fit.jsonl \\
-        --config configs/sft_virtualhome_cpu.yaml --max-steps 156 --output runs/vh-fold/sft   # 3 epochs
+        --config configs/sft_virtualhome_cpu.yaml --max-steps 156 --output runs/vh-fold/sft   # 3 epochs (260: 5)
     python bench/vh_fold.py pools --model runs/vh-fold/sft/adapter --out runs/vh-fold/pools_k10.json
     python bench/vh_fold.py table --pools runs/vh-fold/pools_k10.json
 
