@@ -165,6 +165,13 @@ def main() -> None:
     t = sub.add_parser("table", help="choosers on stored pools, at k 5 and 10")
     t.add_argument("--pools", type=Path, required=True)
     args = ap.parse_args()
+    needed = {"split": [args.rows] if args.cmd == "split" else [],
+              "pools": [args.fold / "held_out.jsonl", args.fold / "fit.jsonl"]
+              if args.cmd == "pools" and args.split == "held_out" else []}.get(args.cmd, [])
+    missing = [str(f) for f in needed if not f.is_file()]
+    if missing:
+        raise SystemExit(f"vh_fold: error: {', '.join(missing)} not found (split writes fit.jsonl and "
+                         "held_out.jsonl from `graphthink dataset virtualhome --split train` rows)")
     if args.cmd == "split":
         fit, held = split(args.rows, args.out)
         print(f"fit {fit} rows, held out {held}")
