@@ -173,6 +173,9 @@ def main() -> None:
         raise SystemExit(f"vh_fold: error: {', '.join(missing)} not found (split writes fit.jsonl and "
                          "held_out.jsonl from `graphthink dataset virtualhome --split train` rows)")
     if args.cmd == "split":
+        there = [str(f) for f in (args.out / "fit.jsonl", args.out / "held_out.jsonl") if f.exists()]
+        if there:
+            raise SystemExit(f"vh_fold: error: {' and '.join(there)} already there; name a new --out folder")
         fit, held = split(args.rows, args.out)
         print(f"fit {fit} rows, held out {held}")
     elif args.cmd == "pools":
@@ -187,7 +190,12 @@ def main() -> None:
             tasks = validation_tasks(args.fold / "held_out.jsonl", args.fold / "fit.jsonl")
             annotated = {t.id for t in train}
             kinds = {t.id: "annotated" if t.id in annotated else "derived" for t in tasks}
-        pools = build(args.model, tasks, args.k, args.threads, kinds)
+        from graphthink.models import ModelError
+
+        try:
+            pools = build(args.model, tasks, args.k, args.threads, kinds)
+        except ModelError as err:
+            raise SystemExit(f"vh_fold: error: {err}") from None
         tmp = args.out.with_name(args.out.name + ".tmp")
         tmp.write_text(json.dumps(pools, indent=1), encoding="utf-8")
         tmp.replace(args.out)
