@@ -9,11 +9,14 @@ adapter trained on the other four folds (`split` writes its rows) can be judged 
     graphthink train --stage sft --domain domains/virtualhome.gt --dataset runs/vh-fold/fit.jsonl \\
         --config configs/sft_virtualhome_cpu.yaml --max-steps 156 --output runs/vh-fold/sft   # 3 epochs (260: 5)
     python bench/vh_fold.py pools --model runs/vh-fold/sft/adapter --out runs/vh-fold/pools_k10.json
-    python bench/vh_fold.py table --pools runs/vh-fold/pools_k10.json
+    python bench/vh_fold.py goals --pools runs/vh-fold/pools_k10.json --out runs/vh-fold/goals_k10.json
+    python bench/vh_fold.py table --pools runs/vh-fold/goals_k10.json
 
 `pools` builds, for each held-out base task (annotated or derived, no variant), what the planner chooses from
 (its own plan and the k most similar retrieved plans of its training rows that verify in the scene), judges each
-candidate in the simulator and scores it after the planner's prompt. `table` reads choosers off the pools.
+candidate in the simulator and scores it after the planner's prompt. `goals` adds, for each candidate, how much
+of the goals of the most similar fit rows it meets (a chooser that reads the goal off solved tasks). `table`
+reads choosers off the pools.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+from itertools import islice
 from pathlib import Path
 
 from rerank_choosers import CHOOSERS, Pool, pools_problem, successes
@@ -113,14 +117,53 @@ def build(model: str, tasks: list, k: int, threads: int, kinds: dict[str, str]) 
     return pools
 
 
+def neighbour_goals(pools: list[Pool], fold: Path, m: int) -> list[Pool]:
+    """Each pool with `goals`: for each candidate, the mean fraction of the goal conditions it meets in the
+    simulator, over the goals of the `m` fit rows whose instructions are most like the task's (BM25, one per
+    distinct plan): a chooser that reads the instruction's goal off solved tasks instead of the test task's."""
+    from tqdm import tqdm
+
+    from graphthink.datasets.virtualhome_rows import train_side_task
+    from graphthink.domain import load_domain
+    from graphthink.envs.virtualhome.goals import Goal
+    from graphthink.envs.virtualhome.runner import run_plan
+    from graphthink.plan import Step
+    from graphthink.planner.prompting import RETRIEVERS, Example, distinct
+
+    def load(p: Path) -> list[dict]:
+        return [json.loads(line) for line in p.read_text(encoding="utf-8").splitlines() if line.strip()]
+
+    domain = load_domain("domains/virtualhome.gt")
+    fit = load(fold / "fit.jsonl")
+    held = {(r["id"].rsplit("-", 2)[1], r["id"].rsplit("-", 1)[1]): r for r in load(fold / "held_out.jsonl")}
+    index = RETRIEVERS["bm25"]([Example(r["instruction"], tuple(r["gt_plan"])) for r in fit])
+    out = []
+    for t in tqdm(pools, desc="neighbour goals", unit="task"):
+        row = held[(t["id"], t["kind"])]
+        ranked = (i for i in distinct(index.ranked(row["instruction"]), lambda i: tuple(fit[i]["gt_plan"]))
+                  if fit[i]["instruction"] != row["instruction"])
+        solved = (train_side_task(fit[i]["id"]) for i in ranked)
+        goals = [Goal.from_vh_goal(task.goal) for task in islice((s for s in solved if s is not None), m)]
+        graph = train_side_task(row["id"]).init_graph()
+        met = []
+        for cand in t["pool"]:
+            steps = [Step.parse(s) for s in cand]
+            runs = [run_plan(domain, steps, graph, g) for g in goals]
+            met.append(sum(1 - len(r.unmet) / max(g.size, 1) if r.executable else 0.0
+                           for r, g in zip(runs, goals, strict=True)) / max(len(goals), 1))
+        out.append({**t, "goals": met})
+    return out
+
+
 def within(pools: list[Pool], k: int) -> list[Pool]:
     """The pools a planner retrieving `k` plans would have (own plan and retrieval positions up to k)."""
-    keys = ("pool", "wins", "score", "null", "ntok", "near")
-    return [{**t, **{key: [t[key][i] for i in range(len(t["pool"])) if t["near"][i] <= k] for key in keys}}
-            for t in pools]
+    keys = ("pool", "wins", "score", "null", "ntok", "near", "goals")
+    return [{**t, **{key: [t[key][i] for i in range(len(t["pool"])) if t["near"][i] <= k] for key in keys
+                     if key in t}} for t in pools]
 
 
 BONUSES = (0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0)
+GOAL_BONUSES = (1.0, 2.0, 5.0, 10.0, 20.0)
 
 
 def step_bonus(b: float):
@@ -133,12 +176,19 @@ def own_bonus(b: float):
     return lambda t, i: t["score"][i] + (b if t["near"][i] == 0 else 0.0)
 
 
+def goal_bonus(b: float):
+    """sum of the answer's log-probs + b x the share of the neighbours' goals the candidate meets."""
+    return lambda t, i: t["score"][i] + b * t["goals"][i]
+
+
 def table(pools: list[Pool], ks: tuple[int, ...]) -> str:
     n = len(pools)
     lines = [f"{n} tasks; the model's own plan reaches the goal on {sum(t['wins'][0] for t in pools if t['own'])}",
              "| chooser | " + " | ".join(f"k {k}" for k in ks) + " |", "|---|" + "---|" * len(ks)]
     choosers = {**CHOOSERS, **{f"sum + {b} per step": step_bonus(b) for b in BONUSES if b},
                 **{f"sum + {b} for the own plan": own_bonus(b) for b in BONUSES if b}}
+    if all("goals" in t for t in pools):
+        choosers |= {f"sum + {b} x neighbours' goals met": goal_bonus(b) for b in GOAL_BONUSES}
     for name, choose in [("a winning candidate (ceiling)", None), *choosers.items()]:
         cells = []
         for k in ks:
@@ -147,6 +197,24 @@ def table(pools: list[Pool], ks: tuple[int, ...]) -> str:
             cells.append(f"{won} ({100 * won / n:.1f} %)")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
+
+
+def read_pools(path: Path) -> list[Pool]:
+    """A stored pools file, or exit with one sentence on what is wrong with it."""
+    try:
+        pools = json.loads(path.read_text(encoding="utf-8"))
+        problem = pools_problem(pools)
+    except (OSError, ValueError) as err:
+        problem = f"{err.__class__.__name__}: {err}"
+    if problem:
+        raise SystemExit(f"vh_fold: error: {path}: {problem}")
+    return pools
+
+
+def write(pools: list[Pool], out: Path) -> None:
+    tmp = out.with_name(out.name + ".tmp")
+    tmp.write_text(json.dumps(pools, indent=1), encoding="utf-8")
+    tmp.replace(out)
 
 
 def main() -> None:
@@ -162,12 +230,19 @@ def main() -> None:
     p.add_argument("--k", type=int, default=10)
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--out", type=Path, required=True)
+    g = sub.add_parser("goals", help="add to held-out pools how much of the nearest fit rows' goals each meets")
+    g.add_argument("--pools", type=Path, required=True)
+    g.add_argument("--fold", type=Path, default=Path("runs/vh-fold"), help="split's --out")
+    g.add_argument("--m", type=int, default=5, help="fit rows whose goals are checked")
+    g.add_argument("--out", type=Path, required=True)
     t = sub.add_parser("table", help="choosers on stored pools, at k 5 and 10")
     t.add_argument("--pools", type=Path, required=True)
     args = ap.parse_args()
     needed = {"split": [args.rows] if args.cmd == "split" else [],
               "pools": [args.fold / "held_out.jsonl", args.fold / "fit.jsonl"]
-              if args.cmd == "pools" and args.split == "held_out" else []}.get(args.cmd, [])
+              if args.cmd == "pools" and args.split == "held_out" else [],
+              "goals": [args.pools, args.fold / "held_out.jsonl", args.fold / "fit.jsonl"]
+              if args.cmd == "goals" else []}.get(args.cmd, [])
     missing = [str(f) for f in needed if not f.is_file()]
     if missing:
         raise SystemExit(f"vh_fold: error: {', '.join(missing)} not found (split writes fit.jsonl and "
@@ -196,17 +271,16 @@ def main() -> None:
             pools = build(args.model, tasks, args.k, args.threads, kinds)
         except ModelError as err:
             raise SystemExit(f"vh_fold: error: {err}") from None
-        tmp = args.out.with_name(args.out.name + ".tmp")
-        tmp.write_text(json.dumps(pools, indent=1), encoding="utf-8")
-        tmp.replace(args.out)
+        write(pools, args.out)
+    elif args.cmd == "goals":
+        if args.out.exists():
+            raise SystemExit(f"vh_fold: error: {args.out} exists; name a new --out file")
+        pools = read_pools(args.pools)
+        if any(t.get("kind") not in ("annotated", "derived") for t in pools):
+            raise SystemExit(f"vh_fold: error: {args.pools}: goals needs held-out pools (pools without --split test)")
+        write(neighbour_goals(pools, args.fold, args.m), args.out)
     else:
-        try:
-            pools = json.loads(args.pools.read_text(encoding="utf-8"))
-            problem = pools_problem(pools)
-        except (OSError, ValueError) as err:
-            problem = f"{err.__class__.__name__}: {err}"
-        if problem:
-            raise SystemExit(f"vh_fold: error: {args.pools}: {problem}")
+        pools = read_pools(args.pools)
         print(table(pools, (5, 10)))
         annotated = [t for t in pools if t.get("kind") == "annotated"]
         if annotated and len(annotated) < len(pools):
