@@ -52,16 +52,23 @@ def split(rows_path: Path, out: Path) -> tuple[int, int]:
     return len(parts["fit"]), len(parts["held_out"])
 
 
+def load_rows(path: Path) -> list[dict]:
+    """The rows of a JSONL file."""
+    return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
+
+
+def base_rows(held: Path) -> list[dict]:
+    """The held-out rows of the programs' own tasks (annotated or derived goal, no swap/reorder variant)."""
+    return [r for r in load_rows(held) if r["id"].endswith(("-annotated", "-derived"))]
+
+
 def validation_tasks(held: Path, fit: Path) -> list:
-    """The held-out programs' own tasks (annotated or derived, no swap/reorder variant), less any whose
-    instruction a fit row has (VirtualHome gives some programs one description)."""
+    """The held-out programs' own tasks, less any whose instruction a fit row has (VirtualHome gives some
+    programs one description)."""
     from graphthink.datasets.virtualhome_rows import train_side_task
 
-    def load(p: Path) -> list[dict]:
-        return [json.loads(line) for line in p.read_text(encoding="utf-8").splitlines() if line.strip()]
-
-    seen = {r["instruction"] for r in load(fit)}
-    rows = [r for r in load(held) if r["id"].endswith(("-annotated", "-derived")) and r["instruction"] not in seen]
+    seen = {r["instruction"] for r in load_rows(fit)}
+    rows = [r for r in base_rows(held) if r["instruction"] not in seen]
     return [t for t in map(train_side_task, (r["id"] for r in rows)) if t is not None]
 
 
@@ -123,19 +130,16 @@ def neighbour_goals(pools: list[Pool], fold: Path, m: int) -> list[Pool]:
     distinct plan): a chooser that reads the instruction's goal off solved tasks instead of the test task's."""
     from tqdm import tqdm
 
-    from graphthink.datasets.virtualhome_rows import train_side_task
+    from graphthink.datasets.virtualhome_rows import train_row_source, train_side_task
     from graphthink.domain import load_domain
     from graphthink.envs.virtualhome.goals import Goal
     from graphthink.envs.virtualhome.runner import run_plan
     from graphthink.plan import Step
     from graphthink.planner.prompting import RETRIEVERS, Example, distinct
 
-    def load(p: Path) -> list[dict]:
-        return [json.loads(line) for line in p.read_text(encoding="utf-8").splitlines() if line.strip()]
-
     domain = load_domain("domains/virtualhome.gt")
-    fit = load(fold / "fit.jsonl")
-    held = {(r["id"].rsplit("-", 2)[1], r["id"].rsplit("-", 1)[1]): r for r in load(fold / "held_out.jsonl")}
+    fit = load_rows(fold / "fit.jsonl")
+    held = {(train_row_source(r["id"]), r["id"].rsplit("-", 1)[1]): r for r in base_rows(fold / "held_out.jsonl")}
     index = RETRIEVERS["bm25"]([Example(r["instruction"], tuple(r["gt_plan"])) for r in fit])
     out = []
     for t in tqdm(pools, desc="neighbour goals", unit="task"):
@@ -147,10 +151,9 @@ def neighbour_goals(pools: list[Pool], fold: Path, m: int) -> list[Pool]:
         graph = train_side_task(row["id"]).init_graph()
         met = []
         for cand in t["pool"]:
-            steps = [Step.parse(s) for s in cand]
-            runs = [run_plan(domain, steps, graph, g) for g in goals]
-            met.append(sum(1 - len(r.unmet) / max(g.size, 1) if r.executable else 0.0
-                           for r, g in zip(runs, goals, strict=True)) / max(len(goals), 1))
+            run = run_plan(domain, [Step.parse(s) for s in cand], graph, Goal())  # one run; each goal read off it
+            met.append(sum(1 - len(g.unmet(run.final_graph, run.script)) / max(g.size, 1) if run.executable
+                           else 0.0 for g in goals) / max(len(goals), 1))
         out.append({**t, "goals": met})
     return out
 
@@ -238,11 +241,9 @@ def main() -> None:
     t = sub.add_parser("table", help="choosers on stored pools, at k 5 and 10")
     t.add_argument("--pools", type=Path, required=True)
     args = ap.parse_args()
-    needed = {"split": [args.rows] if args.cmd == "split" else [],
-              "pools": [args.fold / "held_out.jsonl", args.fold / "fit.jsonl"]
-              if args.cmd == "pools" and args.split == "held_out" else [],
-              "goals": [args.pools, args.fold / "held_out.jsonl", args.fold / "fit.jsonl"]
-              if args.cmd == "goals" else []}.get(args.cmd, [])
+    uses_fold = args.cmd == "goals" or (args.cmd == "pools" and args.split == "held_out")
+    needed = [args.rows] if args.cmd == "split" else [args.fold / "held_out.jsonl", args.fold / "fit.jsonl"] \
+        if uses_fold else []
     missing = [str(f) for f in needed if not f.is_file()]
     if missing:
         raise SystemExit(f"vh_fold: error: {', '.join(missing)} not found (split writes fit.jsonl and "
@@ -253,9 +254,9 @@ def main() -> None:
             raise SystemExit(f"vh_fold: error: {' and '.join(there)} already there; name a new --out folder")
         fit, held = split(args.rows, args.out)
         print(f"fit {fit} rows, held out {held}")
+    elif args.cmd in ("pools", "goals") and args.out.exists():
+        raise SystemExit(f"vh_fold: error: {args.out} exists; name a new --out file")
     elif args.cmd == "pools":
-        if args.out.exists():
-            raise SystemExit(f"vh_fold: error: {args.out} exists; name a new --out file")
         from graphthink.eval.virtualhome import vh_tasks
 
         train, tasks = vh_tasks()
@@ -273,8 +274,6 @@ def main() -> None:
             raise SystemExit(f"vh_fold: error: {err}") from None
         write(pools, args.out)
     elif args.cmd == "goals":
-        if args.out.exists():
-            raise SystemExit(f"vh_fold: error: {args.out} exists; name a new --out file")
         pools = read_pools(args.pools)
         if any(t.get("kind") not in ("annotated", "derived") for t in pools):
             raise SystemExit(f"vh_fold: error: {args.pools}: goals needs held-out pools (pools without --split test)")

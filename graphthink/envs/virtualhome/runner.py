@@ -39,6 +39,7 @@ class PlanRun:
     additional_steps: int = 0
     results: tuple[StepResult, ...] = field(default=(), repr=False)
     class_success: bool = False  # the goal holds for some same-class instances (Goal.unmet by_class)
+    final_graph: Mapping | None = field(default=None, repr=False, compare=False)  # the scene after the run
 
 
 def _held(env: VirtualHomeEnv) -> frozenset[int]:
@@ -133,6 +134,8 @@ def run_plan(domain: Domain, steps: Sequence[Step], graph: Mapping, goal: Goal) 
     unmet = tuple(goal.unmet(env.graph(), env.executed()))
     script = env.executed()
     if failure is not None:
-        return PlanRun(False, False, failure[0], failure[1], failure[2], script, unmet, additional, tuple(env.history))
+        return PlanRun(False, False, failure[0], failure[1], failure[2], script, unmet, additional, tuple(env.history),
+                       final_graph=env.graph())
     by_class = not unmet or not goal.unmet(env.graph(), script, by_class=True)
-    return PlanRun(not unmet, True, "", "", None, script, unmet, additional, tuple(env.history), by_class)
+    return PlanRun(not unmet, True, "", "", None, script, unmet, additional, tuple(env.history), by_class,
+                   env.graph())
