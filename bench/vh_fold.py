@@ -86,24 +86,28 @@ def positions(rerank, instruction: str, pool: list, own: bool) -> list[int]:
 
 
 def build(model: str, tasks: list, k: int, threads: int, kinds: dict[str, str]) -> list[Pool]:
-    """For each task: the planner's own plan (state-aware, verified, no reranking) and the `k` retrieved plans
-    that verify, each judged in the simulator and scored after the planner's prompt (and an empty instruction);
-    `near` is each candidate's retrieval position (0: the model's own plan), `kind` the task's (`kinds`)."""
+    """For each task: the planner's own plan (state-aware, verified, no reranking, on the prompt the adapter was
+    trained on, as `graphthink eval` prompts it) and the `k` retrieved plans that verify, each judged in the
+    simulator and scored after the planner's prompt (and an empty instruction); `near` is each candidate's
+    retrieval position (0: the model's own plan), `kind` the task's (`kinds`)."""
     from tqdm import tqdm
 
     from graphthink.domain import load_domain
     from graphthink.envs.virtualhome.evaluate import planner_view
     from graphthink.eval.judge import judge
-    from graphthink.models import card_count, retrieval_rows
+    from graphthink.models import card_count, default_strategy, retrieval_rows
     from graphthink.plan import format_answer
     from graphthink.planner import Planner, make_backend
     from graphthink.planner.rerank import Reranker
 
+    examples = retrieval_rows(model)
+    if not examples:
+        raise SystemExit(f"vh_fold: error: {model} has no retrieval.jsonl (the solved tasks it reranks against); "
+                         "train it with a config that sets rerank_k, or copy the fit rows' retrieval.jsonl beside it")
     domain = load_domain("domains/virtualhome.gt")
     backend = make_backend(None, model, threads=threads)
-    examples = retrieval_rows(model)
-    planner = Planner(domain, backend, strategy="compact", examples=examples, k=card_count(model, "examples_k", 2),
-                      state_aware=True)
+    planner = Planner(domain, backend, strategy=default_strategy(model), examples=examples,
+                      k=card_count(model, "examples_k", 3), state_aware=True)
     rerank = Reranker(examples, k)
     pools = []
     for task in tqdm(tasks, desc="pools", unit="task"):
@@ -160,7 +164,7 @@ def neighbour_goals(pools: list[Pool], fold: Path, m: int) -> list[Pool]:
 
 def within(pools: list[Pool], k: int) -> list[Pool]:
     """The pools a planner retrieving `k` plans would have (own plan and retrieval positions up to k)."""
-    keys = ("pool", "wins", "score", "null", "ntok", "near", "goals")
+    keys = ("pool", "wins", "score", "null", "ntok", "near", "goals", "verdict")
     return [{**t, **{key: [t[key][i] for i in range(len(t["pool"])) if t["near"][i] <= k] for key in keys
                      if key in t}} for t in pools]
 
