@@ -189,32 +189,44 @@ def goal_bonus(b: float):
 
 
 def table(pools: list[Pool], ks: tuple[int, ...]) -> str:
-    n = len(pools)
-    lines = [f"{n} tasks; the model's own plan reaches the goal on {sum(t['wins'][0] for t in pools if t['own'])}",
+    own = sum(t["wins"][0] for t in pools if t["own"])
+    lines = [f"{len(pools)} tasks; the model's own plan reaches the goal on {own}",
              "| chooser | " + " | ".join(f"k {k}" for k in ks) + " |", "|---|" + "---|" * len(ks)]
     choosers = {**CHOOSERS, **{f"sum + {b} per step": step_bonus(b) for b in BONUSES if b},
                 **{f"sum + {b} for the own plan": own_bonus(b) for b in BONUSES if b}}
     if all("goals" in t for t in pools):
         choosers |= {f"sum + {b} x neighbours' goals met": goal_bonus(b) for b in GOAL_BONUSES}
+    return "\n".join(lines + chooser_rows(pools, choosers, ks))
+
+
+def chooser_rows(pools: list[Pool], choosers: dict, ks: tuple[int, ...]) -> list[str]:
+    """Table rows: the tasks each chooser wins at each k, after the ceiling's (a winning candidate in the pool)."""
+    parts = {k: within(pools, k) for k in ks}
+    rows = []
     for name, choose in [("a winning candidate (ceiling)", None), *choosers.items()]:
-        cells = []
-        for k in ks:
-            part = within(pools, k)
-            won = sum(any(t["wins"]) for t in part) if choose is None else successes(part, choose)
-            cells.append(f"{won} ({100 * won / n:.1f} %)")
-        lines.append(f"| {name} | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+        won = [sum(any(t["wins"]) for t in parts[k]) if choose is None else successes(parts[k], choose) for k in ks]
+        rows.append(f"| {name} | " + " | ".join(f"{w} ({100 * w / len(pools):.1f} %)" for w in won) + " |")
+    return rows
 
 
-def read_pools(path: Path) -> list[Pool]:
-    """A stored pools file, or exit with one sentence on what is wrong with it."""
+def print_tables(pools: list[Pool], table) -> None:
+    """`table` of all pools, then of the held-out annotated tasks alone where the pools hold others too."""
+    print(table(pools))
+    annotated = [t for t in pools if t.get("kind") == "annotated"]
+    if annotated and len(annotated) < len(pools):
+        print("\nThe held-out annotated tasks alone (a goal annotation, as the test tasks have):")
+        print(table(annotated))
+
+
+def read_pools(path: Path, prog: str = "vh_fold") -> list[Pool]:
+    """A stored pools file, or exit with one sentence (`prog: error: ...`) on what is wrong with it."""
     try:
         pools = json.loads(path.read_text(encoding="utf-8"))
         problem = pools_problem(pools)
     except (OSError, ValueError) as err:
         problem = f"{err.__class__.__name__}: {err}"
     if problem:
-        raise SystemExit(f"vh_fold: error: {path}: {problem}")
+        raise SystemExit(f"{prog}: error: {path}: {problem}")
     return pools
 
 
@@ -283,12 +295,7 @@ def main() -> None:
             raise SystemExit(f"vh_fold: error: {args.pools}: goals needs held-out pools (pools without --split test)")
         write(neighbour_goals(pools, args.fold, args.m), args.out)
     else:
-        pools = read_pools(args.pools)
-        print(table(pools, (5, 10)))
-        annotated = [t for t in pools if t.get("kind") == "annotated"]
-        if annotated and len(annotated) < len(pools):
-            print("\nThe held-out annotated tasks alone (a goal annotation, as the test tasks have):")
-            print(table(annotated, (5, 10)))
+        print_tables(read_pools(args.pools), lambda part: table(part, (5, 10)))
 
 
 if __name__ == "__main__":

@@ -22,8 +22,8 @@ import random
 from itertools import islice
 from pathlib import Path
 
-from rerank_choosers import Pool, successes
-from vh_fold import base_rows, load_rows, read_pools, within, write
+from rerank_choosers import Pool
+from vh_fold import base_rows, chooser_rows, load_rows, print_tables, read_pools, write
 
 QUESTION = "Does this plan do the task? Answer yes or no."
 
@@ -109,20 +109,13 @@ def with_verdict(w: float):
 
 
 def table(pools: list[Pool], ks: tuple[int, ...] = (5, 10)) -> str:
-    n = len(pools)
     choosers = {"sum (shipped)": lambda t, i: t["score"][i],
                 "verdict alone": lambda t, i: t["verdict"][i],
                 "verdict > 0 first, then sum": lambda t, i: (t["verdict"][i] > 0, t["score"][i]),
                 **{f"sum + {w} x verdict": with_verdict(w) for w in WEIGHTS}}
-    lines = [f"{n} tasks", "| chooser | " + " | ".join(f"k {k}" for k in ks) + " |", "|---|" + "---|" * len(ks)]
-    for name, choose in [("a winning candidate (ceiling)", None), *choosers.items()]:
-        cells = []
-        for k in ks:
-            part = within(pools, k)
-            won = sum(any(t["wins"]) for t in part) if choose is None else successes(part, choose)
-            cells.append(f"{won} ({100 * won / n:.1f} %)")
-        lines.append(f"| {name} | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+    lines = [f"{len(pools)} tasks", "| chooser | " + " | ".join(f"k {k}" for k in ks) + " |",
+             "|---|" + "---|" * len(ks)]
+    return "\n".join(lines + chooser_rows(pools, choosers, ks))
 
 
 def main() -> None:
@@ -158,20 +151,16 @@ def main() -> None:
     elif args.cmd == "score":
         from graphthink.models import ModelError
 
-        pools = read_pools(args.pools)
+        pools = read_pools(args.pools, "vh_verifier")
         try:
             write(score(args.model, pools, args.fold, args.threads), args.out)
         except ModelError as err:
             raise SystemExit(f"vh_verifier: error: {err}") from None
     else:
-        pools = read_pools(args.pools)
+        pools = read_pools(args.pools, "vh_verifier")
         if not all("verdict" in t for t in pools):
             raise SystemExit(f"vh_verifier: error: {args.pools}: no verdicts; make it with `score`")
-        print(table(pools))
-        annotated = [t for t in pools if t.get("kind") == "annotated"]
-        if annotated and len(annotated) < len(pools):
-            print("\nThe held-out annotated tasks alone:")
-            print(table(annotated))
+        print_tables(pools, table)
 
 
 if __name__ == "__main__":
