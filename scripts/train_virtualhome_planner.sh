@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Rebuild the VirtualHome planner, models/graphthink-virtualhome-135m (LoRA adapter over the bundled
 # SmolLM2-135M-Instruct), with the recipe of its model card:
-#   1. training data: `graphthink dataset virtualhome --split train` (546 rows: the train split's annotated
+#   1. training data: `graphthink dataset virtualhome --split train` (548 rows: the train split's annotated
 #      tasks, goals derived in the simulator for the unannotated programs, swap/reorder variants; the 105 test
-#      tasks stay unseen), written under RUNS/data;
+#      tasks stay unseen; the shipped adapter's 546 were written before the seated-grab grounding let 624_1's
+#      derived task reach its goal), written under RUNS/data;
 #   2. one SFT stage (configs/sft_virtualhome_cpu.yaml: LoRA r=16, lr 1e-3 cosine over 204 steps of 8 rows = 3
 #      epochs, max_length 512, bf16 autocast);
 #   3. the adapter, its curve, training facts and training rows (retrieval.jsonl: the solved tasks the planner

@@ -82,8 +82,10 @@ def derive_goal(program: Sequence[str], graph: dict) -> dict | None:
                         for n in after["nodes"] if n["id"] in touched
                         for s in sorted(set(n["states"]) - old_states.get(n["id"], set())) if s in STATES]
     old_edges = {(e["from_id"], e["relation_type"], e["to_id"]) for e in before["edges"]}
+    # the simulator lists edges in the order of its sets, which PYTHONHASHSEED changes: sorted, one file each run
+    edges = sorted(after["edges"], key=lambda e: (e["from_id"], e["relation_type"], e["to_id"]))
     goal += [{"from_id": e["from_id"], "relation_type": e["relation_type"], "to_id": e["to_id"]}
-             for e in after["edges"] if e["from_id"] in touched and e["to_id"] not in rooms
+             for e in edges if e["from_id"] in touched and e["to_id"] not in rooms
              and e["relation_type"] in RELATIONS and (e["from_id"], e["relation_type"], e["to_id"]) not in old_edges]
     actions = list(dict.fromkeys(ACTION_GROUPS[a] for a, _ in map(parse_line, env.executed()) if a in ACTION_GROUPS))
     if not goal and not actions:

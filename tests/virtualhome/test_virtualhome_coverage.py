@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from itertools import islice
 
 import pytest
@@ -185,6 +186,20 @@ def test_derived_goal_matches_the_annotation(tasks):
     assert {(1003, "ON", 1001), (1002, "ON", 1001)} <= edges
     assert {"id": 1001, "class_name": "washing_machine", "state": "ON"} in derived["goal"]
     assert derive_goal(["[GRAB] <soap> (1002)"], task.init_graph()) is None  # does not execute
+
+
+def test_a_derived_goal_is_the_same_whatever_the_hash_seed():
+    """The simulator's edges follow its sets' order, which PYTHONHASHSEED changes; a derived goal (and so the
+    dataset file) does not: two processes with different seeds write it alike."""
+    import subprocess
+    import sys
+
+    code = ("import json; from graphthink.datasets.virtualhome_rows import derive_goal; "
+            "from graphthink.envs.virtualhome.resources import load_graphs, load_program; "
+            "print(json.dumps(derive_goal(load_program('1040_2')[2], load_graphs('1040_2')['init_graph'])))")
+    out = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                          env={**os.environ, "PYTHONHASHSEED": seed}).stdout for seed in ("1", "2")]
+    assert out[0] == out[1] and json.loads(out[0])["goal"]
 
 
 def test_virtualhome_rows_are_dataset_rows_and_train_rows(vh, tmp_path):
