@@ -236,6 +236,26 @@ def write(pools: list[Pool], out: Path) -> None:
     tmp.replace(out)
 
 
+def write_jsonl(rows: list[dict], out: Path) -> None:
+    """SFT rows as JSONL, written beside `out` and renamed into place (its folder made if needed)."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".tmp")
+    tmp.write_text("".join(json.dumps(x) + "\n" for x in rows), encoding="utf-8")
+    tmp.replace(out)
+
+
+def add_score_and_table(sub, score_help: str, table_help: str) -> None:
+    """The `score` (a second adapter's reading added to pools) and `table` subcommands a chooser script shares."""
+    s = sub.add_parser("score", help=score_help)
+    s.add_argument("--model", required=True)
+    s.add_argument("--pools", type=Path, required=True)
+    s.add_argument("--fold", type=Path, default=Path("runs/vh-fold"))
+    s.add_argument("--threads", type=int, default=2)
+    s.add_argument("--out", type=Path, required=True)
+    t = sub.add_parser("table", help=table_help)
+    t.add_argument("--pools", type=Path, required=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)

@@ -21,13 +21,21 @@ name and description); the goals it learns from are the train side's.
 from __future__ import annotations
 
 import argparse
-import json
 import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from rerank_choosers import Pool
-from vh_fold import base_rows, chooser_rows, load_rows, print_tables, read_pools, write
+from vh_fold import (
+    add_score_and_table,
+    base_rows,
+    chooser_rows,
+    load_rows,
+    print_tables,
+    read_pools,
+    write,
+    write_jsonl,
+)
 
 QUESTION = "Which conditions hold when the task is done?"
 _CONDITION = re.compile(r"([A-Za-z_|]+)\(([^()]*)\)")
@@ -173,14 +181,8 @@ def main() -> None:
     r = sub.add_parser("rows", help="the train-side rows' goals, as replanner-kind SFT rows")
     r.add_argument("--rows", type=Path, required=True, help="train-side rows (a fold's fit.jsonl, or all)")
     r.add_argument("--out", type=Path, required=True)
-    s = sub.add_parser("score", help="add the guessed goal and the share each candidate meets to pools")
-    s.add_argument("--model", required=True)
-    s.add_argument("--pools", type=Path, required=True)
-    s.add_argument("--fold", type=Path, default=Path("runs/vh-fold"))
-    s.add_argument("--threads", type=int, default=2)
-    s.add_argument("--out", type=Path, required=True)
-    t = sub.add_parser("table", help="choosers with the guessed goal, at k 5 and 10")
-    t.add_argument("--pools", type=Path, required=True)
+    add_score_and_table(sub, "add the guessed goal and the share each candidate meets to pools",
+                        "choosers with the guessed goal, at k 5 and 10")
     args = ap.parse_args()
     if args.cmd in ("rows", "score") and args.out.exists():
         raise SystemExit(f"vh_goal_guess: error: {args.out} exists; name a new --out file")
@@ -188,10 +190,7 @@ def main() -> None:
         if not args.rows.is_file():
             raise SystemExit(f"vh_goal_guess: error: {args.rows} not found (bench/vh_fold.py split writes fit.jsonl)")
         rows = goal_rows(args.rows)
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = args.out.with_name(args.out.name + ".tmp")
-        tmp.write_text("".join(json.dumps(x) + "\n" for x in rows), encoding="utf-8")
-        tmp.replace(args.out)
+        write_jsonl(rows, args.out)
         print(f"{len(rows)} rows")
     elif args.cmd == "score":
         from graphthink.models import ModelError

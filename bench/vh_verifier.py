@@ -17,13 +17,21 @@ pools, beside the generator's:
 from __future__ import annotations
 
 import argparse
-import json
 import random
 from itertools import islice
 from pathlib import Path
 
 from rerank_choosers import Pool
-from vh_fold import base_rows, chooser_rows, load_rows, print_tables, read_pools, write
+from vh_fold import (
+    add_score_and_table,
+    base_rows,
+    chooser_rows,
+    load_rows,
+    print_tables,
+    read_pools,
+    write,
+    write_jsonl,
+)
 
 QUESTION = "Does this plan do the task? Answer yes or no."
 
@@ -127,14 +135,8 @@ def main() -> None:
     r.add_argument("--ratio", type=float, default=2.0, help="noes kept per yes")
     r.add_argument("--seed", type=int, default=0)
     r.add_argument("--out", type=Path, required=True)
-    s = sub.add_parser("score", help="add the judge's verdicts to held-out pools (bench/vh_fold.py pools)")
-    s.add_argument("--model", required=True)
-    s.add_argument("--pools", type=Path, required=True)
-    s.add_argument("--fold", type=Path, default=Path("runs/vh-fold"))
-    s.add_argument("--threads", type=int, default=2)
-    s.add_argument("--out", type=Path, required=True)
-    t = sub.add_parser("table", help="choosers with the verdict, at k 5 and 10")
-    t.add_argument("--pools", type=Path, required=True)
+    add_score_and_table(sub, "add the judge's verdicts to held-out pools (bench/vh_fold.py pools)",
+                        "choosers with the verdict, at k 5 and 10")
     args = ap.parse_args()
     if args.cmd in ("rows", "score") and args.out.exists():
         raise SystemExit(f"vh_verifier: error: {args.out} exists; name a new --out file")
@@ -143,10 +145,7 @@ def main() -> None:
             raise SystemExit(f"vh_verifier: error: {args.fold / 'fit.jsonl'} not found (bench/vh_fold.py split "
                              "writes it)")
         rows = judged_rows(args.fold, args.k, args.seed, args.ratio)
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = args.out.with_name(args.out.name + ".tmp")
-        tmp.write_text("".join(json.dumps(x) + "\n" for x in rows), encoding="utf-8")
-        tmp.replace(args.out)
+        write_jsonl(rows, args.out)
         print(f"{sum(x['answer'] == 'yes' for x in rows)} yes, {sum(x['answer'] == 'no' for x in rows)} no")
     elif args.cmd == "score":
         from graphthink.models import ModelError
