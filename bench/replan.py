@@ -24,10 +24,11 @@ import os
 import platform
 import statistics
 import sys
-import tempfile
 import time
 from dataclasses import replace
 from pathlib import Path
+
+from compiler.atomic import write_file
 
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
@@ -131,17 +132,9 @@ def main(argv: list[str] | None = None) -> int:
     text = "\n".join(report) + "\n"
     print(text)
     if args.out is not None:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=args.out.parent, suffix=".tmp")
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, args.out)
+        write_file(args.out, text)
         if decisions:
-            log = args.out.with_name(args.out.stem + "_llm_decisions.json")
-            fd, tmp = tempfile.mkstemp(dir=args.out.parent, suffix=".tmp")
-            with os.fdopen(fd, "w", encoding="utf-8") as f:
-                json.dump(decisions, f, indent=1)
-            os.replace(tmp, log)
+            write_file(args.out.with_name(args.out.stem + "_llm_decisions.json"), json.dumps(decisions, indent=1))
     return 0
 
 

@@ -20,6 +20,8 @@ from collections import Counter
 from collections.abc import Callable
 from pathlib import Path
 
+from compiler.atomic import write_file
+
 Pool = dict  # {"id", "pool": [[step text]], "wins": [bool], "score": [float], "null": [float], "ntok": [int]}
 
 
@@ -127,9 +129,7 @@ def main() -> None:
             raise SystemExit(f"rerank_choosers: error: {args.report / 'results.json'} not found; make it with "
                              "`graphthink eval --env virtualhome --planner llm --state-aware --rerank 0 --report DIR`")
         pools = build(args.report, args.k, args.n)
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(json.dumps(pools, indent=1), encoding="utf-8")
-        tmp.replace(path)
+        write_file(path, json.dumps(pools, indent=1))
     else:
         try:
             pools = json.loads(path.read_text(encoding="utf-8"))

@@ -27,6 +27,7 @@ import networkx as nx
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from compiler.atomic import write_file  # noqa: E402
 from graphthink.plan import MAX_COMPLETION_CHARS, Step, _step_from, completion_text  # noqa: E402
 from graphthink.rewards import RewardScorer  # noqa: E402
 from graphthink.semantics import bind, canonical  # noqa: E402
@@ -262,11 +263,7 @@ def main(argv: list[str] | None = None) -> int:
     ]
     report = "\n".join(lines)
     print(report)
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".tmp")
-    tmp.write_text(report, encoding="utf-8")
-    tmp.replace(out)
+    write_file(args.out, report)
     return 1 if mismatches else 0
 
 

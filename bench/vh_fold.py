@@ -29,6 +29,8 @@ from pathlib import Path
 
 from rerank_choosers import CHOOSERS, Pool, pools_problem, successes
 
+from compiler.atomic import write_file
+
 FOLDS = 5
 
 
@@ -46,9 +48,7 @@ def split(rows_path: Path, out: Path) -> tuple[int, int]:
     parts = {"fit": [r for r in rows if not held_out(source_group(r))],
              "held_out": [r for r in rows if held_out(source_group(r))]}
     for name, part in parts.items():
-        tmp = out / f"{name}.jsonl.tmp"
-        tmp.write_text("".join(json.dumps(r) + "\n" for r in part), encoding="utf-8")
-        tmp.replace(out / f"{name}.jsonl")
+        write_file(out / f"{name}.jsonl", "".join(json.dumps(r) + "\n" for r in part))
     return len(parts["fit"]), len(parts["held_out"])
 
 
@@ -231,17 +231,12 @@ def read_pools(path: Path, prog: str = "vh_fold") -> list[Pool]:
 
 
 def write(pools: list[Pool], out: Path) -> None:
-    tmp = out.with_name(out.name + ".tmp")
-    tmp.write_text(json.dumps(pools, indent=1), encoding="utf-8")
-    tmp.replace(out)
+    write_file(out, json.dumps(pools, indent=1))
 
 
 def write_jsonl(rows: list[dict], out: Path) -> None:
     """SFT rows as JSONL, written beside `out` and renamed into place (its folder made if needed)."""
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + ".tmp")
-    tmp.write_text("".join(json.dumps(x) + "\n" for x in rows), encoding="utf-8")
-    tmp.replace(out)
+    write_file(out, "".join(json.dumps(x) + "\n" for x in rows))
 
 
 def add_score_and_table(sub, score_help: str, table_help: str) -> None:

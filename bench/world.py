@@ -30,6 +30,7 @@ sys.path.insert(0, str(ROOT))
 
 from tqdm import tqdm  # noqa: E402
 
+from compiler.atomic import write_file  # noqa: E402
 from graphthink.domain import load_domain  # noqa: E402
 from graphthink.envs.alfred import AlfredWorld, floor_plans  # noqa: E402
 from graphthink.envs.alfred.pddl import Validator, translate  # noqa: E402
@@ -266,10 +267,7 @@ def main() -> int:
         + (f" Generating the long set took {gen_s:.0f} s (not part of the measurement)." if gen_s else ""),
         "", NOTES, "",
     ]
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = args.out.with_suffix(".tmp")
-    tmp.write_text("\n".join(lines), encoding="utf-8")
-    tmp.replace(args.out)
+    write_file(args.out, "\n".join(lines))
     print("\n".join(lines))
     return 0
 

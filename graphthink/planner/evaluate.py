@@ -18,6 +18,7 @@ import statistics
 import sys
 from pathlib import Path
 
+from compiler.atomic import write_file
 from graphthink.domain import load_domain, resource, row_domain
 from graphthink.eval.judge import Judgement, judge
 from graphthink.eval.judge import summarize as summarize_judgements
@@ -126,10 +127,7 @@ def main(argv: list[str] | None = None) -> int:
                                 args.max_new_tokens)
                 report["runs"].append({"dataset": name, "file": path, "strategy": strategy, "decoding": decoding,
                                        "summary": summarize(recs), "records": recs})
-                out = Path(args.out)
-                tmp = out.with_suffix(".tmp")
-                tmp.write_text(json.dumps(report, indent=1), encoding="utf-8")
-                tmp.replace(out)
+                write_file(args.out, json.dumps(report, indent=1))
                 s = report["runs"][-1]["summary"]
                 print(f"{name} {strategy} {decoding}: GPR {s['gpr_first']:.0f}->{s['gpr_final']:.0f} "
                       f"SR {s['sr_first']:.0f}->{s['sr_final']:.0f} (n={s['n']})", flush=True)

@@ -15,6 +15,7 @@ from collections.abc import Callable, Hashable, Iterable, Iterator, Mapping, Seq
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from compiler.atomic import write_file
 from graphthink.plan import Step, format_answer
 from graphthink.semantics import class_members
 from gtdomain.ir import Domain
@@ -74,11 +75,8 @@ def load_examples(path: str | Path, limit: int | None = None) -> list[Example]:
 def write_examples(path: str | Path, examples: Sequence[Example]) -> None:
     """Examples as `load_examples` reads them (instruction and plan; one JSON object a line), written to a
     temporary file renamed into place."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text("".join(json.dumps({"instruction": e.instruction, "plan": list(e.steps)}) + "\n"
-                           for e in examples), encoding="utf-8")
-    tmp.replace(path)
+    write_file(path, "".join(json.dumps({"instruction": e.instruction, "plan": list(e.steps)}) + "\n"
+                             for e in examples))
 
 
 class BM25Retriever:

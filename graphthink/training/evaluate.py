@@ -14,8 +14,8 @@ import argparse
 import json
 import os
 import sys
-from pathlib import Path
 
+from compiler.atomic import write_file
 from graphthink.rewards import COMPONENTS, RewardScorer
 from gtdomain.ir import Domain
 
@@ -115,11 +115,11 @@ def main(argv: list[str] | None = None) -> int:
     except (OSError, ValueError) as err:
         print(f"evaluate: error: {err}", file=sys.stderr)
         return 1
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".tmp")
-    tmp.write_text(json.dumps(report, indent=1), encoding="utf-8")
-    tmp.replace(out)
+    try:
+        write_file(args.out, json.dumps(report, indent=1))
+    except OSError as err:
+        print(f"evaluate: error: {err}", file=sys.stderr)
+        return 1
     print(json.dumps(report["summary"]))
     return 0
 
