@@ -11,6 +11,8 @@ adapter trained on the other four folds (`split` writes its rows) can be judged 
     python bench/vh_fold.py pools --model runs/vh-fold/sft/adapter --out runs/vh-fold/pools_k10.json
     python bench/vh_fold.py goals --pools runs/vh-fold/pools_k10.json --out runs/vh-fold/goals_k10.json
     python bench/vh_fold.py table --pools runs/vh-fold/goals_k10.json
+    python bench/vh_fold.py rescore --pools runs/vh-fold/pools_k10.json --model runs/vh-fold/sft/adapter \
+        --dtype float32 --out runs/vh-fold/pools_k10_f32.json   # the same candidates scored in float32
 
 `pools` builds, for each held-out base task (annotated or derived, no variant), what the planner chooses from
 (its own plan and the k most similar retrieved plans of its training rows that verify in the scene), judges each
@@ -126,6 +128,33 @@ def build(model: str, tasks: list, k: int, threads: int, kinds: dict[str, str]) 
             "null": backend.score(planner.prompts.build("", env), answers) if answers else [],
             "ntok": [len(backend.tok(a, add_special_tokens=False).input_ids) + 1 for a in answers]})
     return pools
+
+
+def rescore(pools: list[Pool], model: str, dtype: str, tasks: list, threads: int) -> tuple[list[Pool], list[float]]:
+    """The pools with each candidate's `score` and `null` computed again by a backend with `dtype` weights (as
+    `build` scores them), and how far each new score is from the stored one."""
+    from tqdm import tqdm
+
+    from graphthink.domain import load_domain
+    from graphthink.envs.virtualhome.evaluate import planner_view
+    from graphthink.models import card_count, default_strategy, retrieval_rows
+    from graphthink.plan import Step, format_answer
+    from graphthink.planner import Planner, make_backend
+
+    domain = load_domain("domains/virtualhome.gt")
+    backend = make_backend(None, model, threads=threads, dtype=dtype)
+    planner = Planner(domain, backend, strategy=default_strategy(model), examples=retrieval_rows(model),
+                      k=card_count(model, "examples_k", 3), state_aware=True)
+    by_id = {t.id: t for t in tasks}
+    out, moved = [], []
+    for t in tqdm(pools, desc=f"rescore ({dtype})", unit="task"):
+        env, _ = planner_view(domain, by_id[t["id"]])
+        answers = [format_answer([Step.parse(s) for s in c]) for c in t["pool"]]
+        score = backend.score(planner.prompts.build(by_id[t["id"]].instruction, env), answers) if answers else []
+        null = backend.score(planner.prompts.build("", env), answers) if answers else []
+        moved += [abs(a - b) for a, b in zip(score, t["score"], strict=True)]
+        out.append({**t, "score": score, "null": null})
+    return out, moved
 
 
 def neighbour_goals(pools: list[Pool], fold: Path, m: int) -> list[Pool]:
@@ -269,6 +298,13 @@ def main() -> None:
     g.add_argument("--fold", type=Path, default=Path("runs/vh-fold"), help="split's --out")
     g.add_argument("--m", type=int, default=5, help="fit rows whose goals are checked")
     g.add_argument("--out", type=Path, required=True)
+    r = sub.add_parser("rescore", help="stored pools scored again by a backend with other weights (--dtype)")
+    r.add_argument("--pools", type=Path, required=True)
+    r.add_argument("--model", required=True, help="the adapter that built the pools")
+    r.add_argument("--dtype", choices=("float32", "bfloat16"), required=True)
+    r.add_argument("--fold", type=Path, default=Path("runs/vh-fold"), help="split's --out (held-out pools)")
+    r.add_argument("--threads", type=int, default=2)
+    r.add_argument("--out", type=Path, required=True)
     t = sub.add_parser("table", help="choosers on stored pools, at k 5 and 10")
     t.add_argument("--pools", type=Path, required=True)
     args = ap.parse_args()
@@ -285,7 +321,7 @@ def main() -> None:
             raise SystemExit(f"vh_fold: error: {' and '.join(there)} already there; name a new --out folder")
         fit, held = split(args.rows, args.out)
         print(f"fit {fit} rows, held out {held}")
-    elif args.cmd in ("pools", "goals") and args.out.exists():
+    elif args.cmd in ("pools", "goals", "rescore") and args.out.exists():
         raise SystemExit(f"vh_fold: error: {args.out} exists; name a new --out file")
     elif args.cmd == "pools":
         from graphthink.eval.virtualhome import vh_tasks
@@ -309,6 +345,28 @@ def main() -> None:
         if any(t.get("kind") not in ("annotated", "derived") for t in pools):
             raise SystemExit(f"vh_fold: error: {args.pools}: goals needs held-out pools (pools without --split test)")
         write(neighbour_goals(pools, args.fold, args.m), args.out)
+    elif args.cmd == "rescore":
+        from graphthink.eval.virtualhome import vh_tasks
+        from graphthink.models import ModelError
+
+        pools = read_pools(args.pools)
+        test = all(t.get("kind") == "test" for t in pools)
+        held = [args.fold / "held_out.jsonl", args.fold / "fit.jsonl"]
+        if not test and not all(f.is_file() for f in held):
+            raise SystemExit(f"vh_fold: error: {args.pools} holds held-out pools; {held[0]} and {held[1]} are "
+                             "needed (--fold)")
+        tasks = vh_tasks()[1] if test else validation_tasks(*held)
+        unknown = {t["id"] for t in pools} - {t.id for t in tasks}
+        if unknown:
+            raise SystemExit(f"vh_fold: error: {args.pools}: {len(unknown)} pools name tasks not in "
+                             f"{'the test split' if test else args.fold} (e.g. {min(unknown)})")
+        try:
+            pools, moved = rescore(pools, args.model, args.dtype, tasks, args.threads)
+        except ModelError as err:
+            raise SystemExit(f"vh_fold: error: {err}") from None
+        write(pools, args.out)
+        print(f"{len(moved)} candidates: |new - stored score| mean {sum(moved) / max(len(moved), 1):.3f}, "
+              f"max {max(moved, default=0.0):.3f} nats")
     else:
         print_tables(read_pools(args.pools), lambda part: table(part, (5, 10)))
 
