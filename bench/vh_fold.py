@@ -87,6 +87,33 @@ def positions(rerank, instruction: str, pool: list, own: bool) -> list[int]:
     return [0 if own and i == 0 else order.index(tuple(c)) + 1 for i, c in enumerate(pool)]
 
 
+def planner_for_pools(model: str, threads: int, dtype: str | None = None):
+    """(domain, backend, planner, the solved tasks it retrieves from) as `graphthink eval --env virtualhome` plans
+    with `model` (state-aware, its card's prompt and examples), the backend's weights in `dtype` (None: the
+    backend's default)."""
+    from graphthink.domain import load_domain
+    from graphthink.models import card_count, default_strategy, retrieval_rows
+    from graphthink.planner import Planner, make_backend
+
+    backend = make_backend(None, model, threads=threads, dtype=dtype)  # a model that is not there: ModelError
+    examples = retrieval_rows(model)
+    if not examples:
+        raise SystemExit(f"vh_fold: error: {model} has no retrieval.jsonl (the solved tasks it reranks against); "
+                         "train it with a config that sets rerank_k, or copy the fit rows' retrieval.jsonl beside it")
+    domain = load_domain("domains/virtualhome.gt")
+    planner = Planner(domain, backend, strategy=default_strategy(model), examples=examples,
+                      k=card_count(model, "examples_k", 3), state_aware=True)
+    return domain, backend, planner, examples
+
+
+def scores(backend, planner, instruction: str, env, answers: list[str]) -> dict[str, list[float]]:
+    """`score`: each answer's log-probability after the planner's prompt; `null`: after an empty instruction."""
+    if not answers:
+        return {"score": [], "null": []}
+    return {"score": backend.score(planner.prompts.build(instruction, env), answers),
+            "null": backend.score(planner.prompts.build("", env), answers)}
+
+
 def build(model: str, tasks: list, k: int, threads: int, kinds: dict[str, str]) -> list[Pool]:
     """For each task: the planner's own plan (state-aware, verified, no reranking, on the prompt the adapter was
     trained on, as `graphthink eval` prompts it) and the `k` retrieved plans that verify, each judged in the
@@ -94,22 +121,12 @@ def build(model: str, tasks: list, k: int, threads: int, kinds: dict[str, str]) 
     retrieval position (0: the model's own plan), `kind` the task's (`kinds`)."""
     from tqdm import tqdm
 
-    from graphthink.domain import load_domain
     from graphthink.envs.virtualhome.evaluate import planner_view
     from graphthink.eval.judge import judge
-    from graphthink.models import card_count, default_strategy, retrieval_rows
     from graphthink.plan import format_answer
-    from graphthink.planner import Planner, make_backend
     from graphthink.planner.rerank import Reranker
 
-    examples = retrieval_rows(model)
-    if not examples:
-        raise SystemExit(f"vh_fold: error: {model} has no retrieval.jsonl (the solved tasks it reranks against); "
-                         "train it with a config that sets rerank_k, or copy the fit rows' retrieval.jsonl beside it")
-    domain = load_domain("domains/virtualhome.gt")
-    backend = make_backend(None, model, threads=threads)
-    planner = Planner(domain, backend, strategy=default_strategy(model), examples=examples,
-                      k=card_count(model, "examples_k", 3), state_aware=True)
+    domain, backend, planner, examples = planner_for_pools(model, threads)
     rerank = Reranker(examples, k)
     pools = []
     for task in tqdm(tasks, desc="pools", unit="task"):
@@ -118,14 +135,12 @@ def build(model: str, tasks: list, k: int, threads: int, kinds: dict[str, str]) 
         own = tuple(res.plan) if res.valid else None
         pool = rerank.pool(own, domain, task.instruction, env, initial)
         answers = [format_answer(list(c)) for c in pool]
-        prompt = planner.prompts.build(task.instruction, env)
         pools.append({
             "id": task.id, "kind": kinds[task.id], "own": own is not None,
             "pool": [[s.text() for s in c] for c in pool],
             "near": positions(rerank, task.instruction, pool, own is not None),
             "wins": [judge(domain, task, list(c)).success for c in pool],
-            "score": backend.score(prompt, answers) if answers else [],
-            "null": backend.score(planner.prompts.build("", env), answers) if answers else [],
+            **scores(backend, planner, task.instruction, env, answers),
             "ntok": [len(backend.tok(a, add_special_tokens=False).input_ids) + 1 for a in answers]})
     return pools
 
@@ -135,25 +150,18 @@ def rescore(pools: list[Pool], model: str, dtype: str, tasks: list, threads: int
     `build` scores them), and how far each new score is from the stored one."""
     from tqdm import tqdm
 
-    from graphthink.domain import load_domain
     from graphthink.envs.virtualhome.evaluate import planner_view
-    from graphthink.models import card_count, default_strategy, retrieval_rows
     from graphthink.plan import Step, format_answer
-    from graphthink.planner import Planner, make_backend
 
-    domain = load_domain("domains/virtualhome.gt")
-    backend = make_backend(None, model, threads=threads, dtype=dtype)
-    planner = Planner(domain, backend, strategy=default_strategy(model), examples=retrieval_rows(model),
-                      k=card_count(model, "examples_k", 3), state_aware=True)
+    domain, backend, planner, _ = planner_for_pools(model, threads, dtype)
     by_id = {t.id: t for t in tasks}
     out, moved = [], []
     for t in tqdm(pools, desc=f"rescore ({dtype})", unit="task"):
         env, _ = planner_view(domain, by_id[t["id"]])
         answers = [format_answer([Step.parse(s) for s in c]) for c in t["pool"]]
-        score = backend.score(planner.prompts.build(by_id[t["id"]].instruction, env), answers) if answers else []
-        null = backend.score(planner.prompts.build("", env), answers) if answers else []
-        moved += [abs(a - b) for a, b in zip(score, t["score"], strict=True)]
-        out.append({**t, "score": score, "null": null})
+        new = scores(backend, planner, by_id[t["id"]].instruction, env, answers)
+        moved += [abs(a - b) for a, b in zip(new["score"], t["score"], strict=True)]
+        out.append({**t, **new})
     return out, moved
 
 
@@ -264,7 +272,7 @@ def write(pools: list[Pool], out: Path) -> None:
 
 
 def write_jsonl(rows: list[dict], out: Path) -> None:
-    """SFT rows as JSONL, written beside `out` and renamed into place (its folder made if needed)."""
+    """SFT rows as JSONL, written atomically (compiler.atomic; its folder made if needed)."""
     write_file(out, "".join(json.dumps(x) + "\n" for x in rows))
 
 
@@ -278,6 +286,32 @@ def add_score_and_table(sub, score_help: str, table_help: str) -> None:
     s.add_argument("--out", type=Path, required=True)
     t = sub.add_parser("table", help=table_help)
     t.add_argument("--pools", type=Path, required=True)
+
+
+def need_fold(pools: list[Pool], path: Path, fold: Path, prog: str, names: tuple[str, ...]) -> None:
+    """Held-out pools name tasks of the fold, so the fold's files `names` must be there; test pools need none."""
+    files = [fold / n for n in names]
+    if any(t.get("kind") != "test" for t in pools) and not all(f.is_file() for f in files):
+        raise SystemExit(f"{prog}: error: {path} holds held-out pools; {' and '.join(map(str, files))} "
+                         f"{'are' if len(files) > 1 else 'is'} needed (give the fold's folder as --fold)")
+
+
+def score_or_table(args, prog: str, score, table, key: str, what: str) -> None:
+    """What `add_score_and_table`'s subcommands do: `score` writes the pools with `score(model, pools, fold,
+    threads)`'s reading added; `table` prints the choosers on pools that carry `key` (`what` names it)."""
+    from graphthink.models import ModelError
+
+    pools = read_pools(args.pools, prog)
+    if args.cmd == "score":
+        need_fold(pools, args.pools, args.fold, prog, ("held_out.jsonl",))
+        try:
+            write(score(args.model, pools, args.fold, args.threads), args.out)
+        except ModelError as err:
+            raise SystemExit(f"{prog}: error: {err}") from None
+    else:
+        if not all(key in t for t in pools):
+            raise SystemExit(f"{prog}: error: {args.pools}: no {what}; make it with `score`")
+        print_tables(pools, table)
 
 
 def main() -> None:
@@ -350,12 +384,9 @@ def main() -> None:
         from graphthink.models import ModelError
 
         pools = read_pools(args.pools)
+        need_fold(pools, args.pools, args.fold, "vh_fold", ("held_out.jsonl", "fit.jsonl"))
         test = all(t.get("kind") == "test" for t in pools)
-        held = [args.fold / "held_out.jsonl", args.fold / "fit.jsonl"]
-        if not test and not all(f.is_file() for f in held):
-            raise SystemExit(f"vh_fold: error: {args.pools} holds held-out pools; {held[0]} and {held[1]} are "
-                             "needed (--fold)")
-        tasks = vh_tasks()[1] if test else validation_tasks(*held)
+        tasks = vh_tasks()[1] if test else validation_tasks(args.fold / "held_out.jsonl", args.fold / "fit.jsonl")
         unknown = {t["id"] for t in pools} - {t.id for t in tasks}
         if unknown:
             raise SystemExit(f"vh_fold: error: {args.pools}: {len(unknown)} pools name tasks not in "

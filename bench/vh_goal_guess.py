@@ -31,9 +31,7 @@ from vh_fold import (
     base_rows,
     chooser_rows,
     load_rows,
-    print_tables,
-    read_pools,
-    write,
+    score_or_table,
     write_jsonl,
 )
 
@@ -192,22 +190,8 @@ def main() -> None:
         rows = goal_rows(args.rows)
         write_jsonl(rows, args.out)
         print(f"{len(rows)} rows")
-    elif args.cmd == "score":
-        from graphthink.models import ModelError
-
-        pools = read_pools(args.pools, "vh_goal_guess")
-        if any(t["kind"] != "test" for t in pools) and not (args.fold / "held_out.jsonl").is_file():
-            raise SystemExit(f"vh_goal_guess: error: {args.pools} holds held-out pools but "
-                             f"{args.fold / 'held_out.jsonl'} is not there; give the fold's folder as --fold")
-        try:
-            write(score(args.model, pools, args.fold, args.threads), args.out)
-        except ModelError as err:
-            raise SystemExit(f"vh_goal_guess: error: {err}") from None
     else:
-        pools = read_pools(args.pools, "vh_goal_guess")
-        if not all("met" in t for t in pools):
-            raise SystemExit(f"vh_goal_guess: error: {args.pools}: no guessed goals; make it with `score`")
-        print_tables(pools, table)
+        score_or_table(args, "vh_goal_guess", score, table, "met", "guessed goals")
 
 
 if __name__ == "__main__":

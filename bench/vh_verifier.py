@@ -27,9 +27,7 @@ from vh_fold import (
     base_rows,
     chooser_rows,
     load_rows,
-    print_tables,
-    read_pools,
-    write,
+    score_or_table,
     write_jsonl,
 )
 
@@ -147,19 +145,8 @@ def main() -> None:
         rows = judged_rows(args.fold, args.k, args.seed, args.ratio)
         write_jsonl(rows, args.out)
         print(f"{sum(x['answer'] == 'yes' for x in rows)} yes, {sum(x['answer'] == 'no' for x in rows)} no")
-    elif args.cmd == "score":
-        from graphthink.models import ModelError
-
-        pools = read_pools(args.pools, "vh_verifier")
-        try:
-            write(score(args.model, pools, args.fold, args.threads), args.out)
-        except ModelError as err:
-            raise SystemExit(f"vh_verifier: error: {err}") from None
     else:
-        pools = read_pools(args.pools, "vh_verifier")
-        if not all("verdict" in t for t in pools):
-            raise SystemExit(f"vh_verifier: error: {args.pools}: no verdicts; make it with `score`")
-        print_tables(pools, table)
+        score_or_table(args, "vh_verifier", score, table, "verdict", "verdicts")
 
 
 if __name__ == "__main__":
