@@ -15,6 +15,7 @@ nothing from the runtime.
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import secrets
@@ -126,6 +127,25 @@ def check_replaceable(output: Path, owned: Callable[[Path], bool], what: str) ->
     if any(output.iterdir()) and not owned(output):
         raise OutputRefused(f"{output}: exists and is not {what} (it holds files this tool did not write); "
                             f"refusing to replace it (choose a new or empty directory)")
+
+
+def check_file_replaceable(path: Path, owned: Callable[[Path], bool], what: str) -> None:
+    """Raise OutputRefused unless `path` is absent or a plain file `owned` recognises (one the tool wrote)."""
+    if not path.exists() and not path.is_symlink():
+        return
+    if path.is_symlink() or not path.is_file() or not owned(path):
+        raise OutputRefused(f"{path}: exists and is not {what}; refusing to replace it (choose a new path)")
+
+
+def json_object_with(path: Path, keys: Iterable[str], limit: int = 1 << 30) -> bool:
+    """Whether `path` (at most `limit` bytes) holds a JSON object with all of `keys`: a report the tool wrote."""
+    try:
+        if path.stat().st_size > limit:
+            return False
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return False
+    return isinstance(data, dict) and all(k in data for k in keys)
 
 
 def publish_dir(output: str | Path, fill: Callable[[Path], T], owned: Callable[[Path], bool],

@@ -18,7 +18,7 @@ import statistics
 import sys
 from pathlib import Path
 
-from compiler.atomic import write_file
+from compiler.atomic import check_file_replaceable, json_object_with, write_file
 from graphthink.domain import load_domain, resource, row_domain
 from graphthink.eval.judge import Judgement, judge
 from graphthink.eval.judge import summarize as summarize_judgements
@@ -112,6 +112,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--model", default=None)
     ap.add_argument("--out", required=True, help="results JSON (written atomically)")
     args = ap.parse_args(argv)
+    try:  # refused before the model loads
+        check_file_replaceable(Path(args.out), lambda f: json_object_with(f, ("model", "runs")),
+                               "a planner.evaluate report")
+    except OSError as err:
+        print(f"planner.evaluate: error: {err}", file=sys.stderr)
+        return 1
     from graphthink.planner.backends import TransformersBackend
 
     backend = TransformersBackend(args.model)
@@ -127,7 +133,11 @@ def main(argv: list[str] | None = None) -> int:
                                 args.max_new_tokens)
                 report["runs"].append({"dataset": name, "file": path, "strategy": strategy, "decoding": decoding,
                                        "summary": summarize(recs), "records": recs})
-                write_file(args.out, json.dumps(report, indent=1))
+                try:
+                    write_file(args.out, json.dumps(report, indent=1))
+                except OSError as err:
+                    print(f"planner.evaluate: error: {err}", file=sys.stderr)
+                    return 1
                 s = report["runs"][-1]["summary"]
                 print(f"{name} {strategy} {decoding}: GPR {s['gpr_first']:.0f}->{s['gpr_final']:.0f} "
                       f"SR {s['sr_first']:.0f}->{s['sr_final']:.0f} (n={s['n']})", flush=True)

@@ -14,8 +14,9 @@ import argparse
 import json
 import os
 import sys
+from pathlib import Path
 
-from compiler.atomic import write_file
+from compiler.atomic import check_file_replaceable, json_object_with, write_file
 from graphthink.rewards import COMPONENTS, RewardScorer
 from gtdomain.ir import Domain
 
@@ -108,7 +109,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--assistant-prefix", default="", help='prefill the answer (e.g. "<think>"), as in training')
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
+    out = Path(args.out)
     try:
+        check_file_replaceable(out, lambda f: json_object_with(f, ("summary", "records")), "an evaluate report")
         domain = load_domain(args.domain)
         rows = load_rows(args.dataset)[: args.limit]
         report = evaluate_model(domain, args.model, rows, args.max_new_tokens, assistant_prefix=args.assistant_prefix)
@@ -116,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"evaluate: error: {err}", file=sys.stderr)
         return 1
     try:
-        write_file(args.out, json.dumps(report, indent=1))
+        write_file(out, json.dumps(report, indent=1))
     except OSError as err:
         print(f"evaluate: error: {err}", file=sys.stderr)
         return 1
